@@ -2,7 +2,8 @@
 
 use thiserror::Error;
 
-use crate::io::params::ParamError;
+use crate::config::ParamError;
+use crate::io::checkpoint::CheckpointError;
 use crate::io::snapshot::SnapshotError;
 
 #[derive(Debug, Error)]
@@ -11,6 +12,11 @@ pub enum Error {
     Param(#[from] ParamError),
     #[error(transparent)]
     Snapshot(#[from] SnapshotError),
+    #[error("checkpoint {0}")]
+    Checkpoint(#[from] CheckpointError),
+    /// `--restart` found nothing to continue from.
+    #[error("cannot restart: {0}")]
+    Restart(String),
     #[error("initial conditions: {0}")]
     Ics(String),
     /// A physical state the scheme cannot continue from (NaN, negative density, ...).

@@ -11,6 +11,7 @@
 
 pub mod analysis;
 pub mod boundary;
+pub mod config;
 pub mod eos;
 pub mod error;
 pub mod gravity;

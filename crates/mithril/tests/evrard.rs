@@ -64,17 +64,9 @@ kind = "evrard"
 u = 0.05
 "#;
 
-/// The reference solution at t = 0.8: columns r, rho, u, v_r.
+/// The reference solution at t = 0.8: columns r, rho, u, v_r (`data/README.md`).
 fn reference() -> ReferenceTable {
-    let path = common::reference_file("evrard-solution-t0.8.dat");
-    let table = ReferenceTable::read(&path).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(
-        table.columns.len(),
-        4,
-        "{}: expected 4 columns",
-        path.display()
-    );
-    table
+    mithril::analysis::evrard::reference().unwrap_or_else(|e| panic!("{e}"))
 }
 
 struct Metrics {

@@ -257,7 +257,7 @@ fn periodic_tree_matches_periodic_direct() {
         err.sort_by(f64::total_cmp);
         let (med, p99) = (err[n / 2], err[n * 99 / 100]);
         let dphi = (0..n)
-            .map(|i| (p.potential[i] - reference.potential[i]).abs())
+            .map(|i| (p.gravity.potential[i] - reference.gravity.potential[i]).abs())
             .fold(0.0, f64::max);
         println!("periodic {order:?}: median {med:.2e}, p99 {p99:.2e}, max |dphi| {dphi:.2e}");
         // Measured 2.3e-3, 2.4e-4, 6.0e-5: each order gains as in open boxes, which needs
@@ -392,13 +392,13 @@ fn active_subset_matches_the_full_evaluation() {
                     "active slot {i} ({mac:?}, periodic {periodic})"
                 );
                 assert_eq!(
-                    part.potential[i], full.potential[i],
+                    part.gravity.potential[i], full.gravity.potential[i],
                     "potential of slot {i}"
                 );
             } else {
                 assert_eq!(part.acc[i], marker, "inactive slot {i} was written");
                 assert_eq!(
-                    part.potential[i], parts.potential[i],
+                    part.gravity.potential[i], parts.gravity.potential[i],
                     "inactive potential {i}"
                 );
             }

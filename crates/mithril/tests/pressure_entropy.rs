@@ -308,7 +308,7 @@ fn uniform_u_reduces_to_grad_h() {
         dpr = dpr.max((a.pressure[i] / b.pressure[i] - 1.0).abs());
         da = da.max((a.acc[i] - b.acc[i]).norm() / scale_a);
         ddu = ddu.max((a.du_dt[i] - b.du_dt[i]).abs() / scale_du);
-        omega_max = omega_max.max((b.omega[i] - 1.0).abs());
+        omega_max = omega_max.max((b.sph.omega[i] - 1.0).abs());
     }
     eprintln!(
         "uniform u: max rel dP {dpr:.2e}, d acc {da:.2e}, d du/dt {ddu:.2e} (max |Omega - 1| {omega_max:.3})"

@@ -57,8 +57,8 @@ fn set_known_fields<const D: usize>(p: &mut Particles<D>) {
         p.acc[i] = Vector::splat(-x);
         p.du_dt[i] = 0.01 * x;
         p.div_v[i] = -0.1;
-        p.alpha[i] = 1.0;
-        p.potential[i] = -1.0 / (1.0 + x * x);
+        p.visc.alpha[i] = 1.0;
+        p.gravity.potential[i] = -1.0 / (1.0 + x * x);
     }
 }
 

@@ -65,11 +65,12 @@ fn sod(name: &str, sets: &[&str]) -> SodResult {
     let (sim, summary) = common::run::<1>(name, TUBE, sets);
     let last = summary.snapshots.last().expect("a final snapshot");
     let (snap, _) = mithril::io::snapshot::read_snapshot::<1>(last).expect("snapshot reads");
-    let snapshot_alpha_matches = snap.alpha.len() == sim.parts.len()
+    let snapshot_alpha_matches = snap.visc.alpha.len() == sim.parts.len()
         && snap
+            .visc
             .alpha
             .iter()
-            .zip(&sim.parts.alpha)
+            .zip(&sim.parts.visc.alpha)
             .all(|(a, b)| a.to_bits() == b.to_bits());
     let exact = RiemannProblem::new(state(1.0, 0.0, 1.0), state(0.125, 0.0, 0.1), 1.4).unwrap();
     let t = sim.time;
@@ -89,18 +90,18 @@ fn sod(name: &str, sets: &[&str]) -> SodResult {
             v += (p.vel[i][0] - e.velocity).abs();
             n += 1;
         }
-        if p.alpha[i] > peak {
-            (peak, x_peak) = (p.alpha[i], x);
+        if p.visc.alpha[i] > peak {
+            (peak, x_peak) = (p.visc.alpha[i], x);
         }
         if (x - x_shock).abs() < 0.02 {
-            alpha_shock = alpha_shock.max(p.alpha[i]);
+            alpha_shock = alpha_shock.max(p.visc.alpha[i]);
         }
         if x > x_contact + 0.005 && x < x_contact + 0.06 {
-            behind += p.alpha[i];
+            behind += p.visc.alpha[i];
             nb += 1;
         }
         if x < -0.3 {
-            left += p.alpha[i];
+            left += p.visc.alpha[i];
             nl += 1;
         }
     }
@@ -283,7 +284,10 @@ fn shear(name: &str, switch: &str, jitter: f64) -> ShearResult {
     let summary = sim.run(&mut mithril::simulation::Silent).expect("run");
     let p = &sim.parts;
     let m: f64 = p.mass.iter().sum();
-    let alpha_mean = (0..p.len()).map(|i| p.mass[i] * p.alpha[i]).sum::<f64>() / m;
+    let alpha_mean = (0..p.len())
+        .map(|i| p.mass[i] * p.visc.alpha[i])
+        .sum::<f64>()
+        / m;
     let r = ShearResult {
         alpha_mean,
         kinetic_kept: summary.last.kinetic / k0,
@@ -292,7 +296,7 @@ fn shear(name: &str, switch: &str, jitter: f64) -> ShearResult {
         "shear {switch}, jitter {jitter}: {} steps, mean alpha {:.4}, max alpha {:.4}, kinetic energy kept {:.5}",
         summary.steps,
         r.alpha_mean,
-        p.alpha.iter().cloned().fold(0.0, f64::max),
+        p.visc.alpha.iter().cloned().fold(0.0, f64::max),
         r.kinetic_kept
     );
     r
@@ -390,7 +394,7 @@ fn strong_shock(name: &str, switch: &str) -> f64 {
             n += 1;
         }
         if (x - x_shock).abs() < 0.01 {
-            alpha_shock = alpha_shock.max(p.alpha[i]);
+            alpha_shock = alpha_shock.max(p.visc.alpha[i]);
         }
     }
     for k in 0..3 {
@@ -472,7 +476,7 @@ resolution = 64
         let (sim, summary) = common::run_k::<2, WendlandC4>(name, GRESHO_64, &sets);
         let p = &sim.parts;
         let e = gresho_l1_v_phi(&p.pos, &p.vel, Vector([0.5, 0.5]), 0.5);
-        let mean_alpha = p.alpha.iter().sum::<f64>() / p.len() as f64;
+        let mean_alpha = p.visc.alpha.iter().sum::<f64>() / p.len() as f64;
         println!(
             "Gresho 64^2 t = 1, {name}: L1(v_phi) = {e:.4e}, mean alpha {mean_alpha:.3}, energy {:.2e}, {:.1} s",
             common::energy_error(&summary),
@@ -508,11 +512,12 @@ fn relaxation_restarts_the_switches() {
             let dt = plain.timestep().min(0.05 - plain.time);
             plain.advance(dt).expect("step");
         }
-        let raised = plain.parts.alpha.iter().fold(0.0f64, |a, &b| a.max(b));
+        let raised = plain.parts.visc.alpha.iter().fold(0.0f64, |a, &b| a.max(b));
         sim.relax().expect("relaxation");
-        let max_alpha = sim.parts.alpha.iter().fold(0.0f64, |a, &b| a.max(b));
+        let max_alpha = sim.parts.visc.alpha.iter().fold(0.0f64, |a, &b| a.max(b));
         let history = sim
             .parts
+            .visc
             .div_v_prev
             .iter()
             .filter(|d| d.is_finite())

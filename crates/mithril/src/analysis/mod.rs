@@ -12,6 +12,7 @@
 //! - [`profiles`]: radial profiles in log-spaced bins about a centre, tabulated reference
 //!   solutions read from text and interpolated, and the mean deviation between the two.
 
+pub mod evrard;
 pub mod gresho;
 pub mod khi;
 pub mod khi_linear;

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::io::params::{Invalid, check};
+use crate::config::{Invalid, check};
 
 /// `[eos]`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]

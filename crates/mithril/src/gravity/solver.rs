@@ -290,12 +290,12 @@ impl<L: PairLaw> Gravity<L> {
             pos: pad(&parts.pos[i]),
             mass: parts.mass[i],
             h: parts.h[i],
-            zeta: parts.zeta[i],
+            zeta: parts.gravity.zeta[i],
         }));
     }
 
-    /// Adds the gravitational acceleration to `parts.acc` and sets `parts.potential` and
-    /// `parts.gravity_accel`. The tree must be built over the current slot order with its
+    /// Adds the gravitational acceleration to `parts.acc` and sets `parts.gravity.potential` and
+    /// `parts.gravity.gravity_accel`. The tree must be built over the current slot order with its
     /// `r_max` set from the kernel supports (or zero for collisionless particles).
     pub fn compute<const D: usize>(
         &mut self,
@@ -362,11 +362,11 @@ impl<L: PairLaw> Gravity<L> {
                 continue;
             }
             let a = *a * g;
-            parts.gravity_accel[i] = a.norm();
+            parts.gravity.gravity_accel[i] = a.norm();
             for k in 0..D {
                 parts.acc[i][k] += a[k];
             }
-            parts.potential[i] = g * phi;
+            parts.gravity.potential[i] = g * phi;
         }
         stats
     }
@@ -568,7 +568,7 @@ impl<L: PairLaw> Gravity<L> {
             if node.is_leaf() {
                 a_min[k] = node
                     .range()
-                    .map(|s| parts.gravity_accel[s])
+                    .map(|s| parts.gravity.gravity_accel[s])
                     .fold(f64::INFINITY, f64::min);
                 any_active[k] = node.range().any(is_active);
             } else {

@@ -13,8 +13,8 @@ use super::LatticeKind;
 use super::spherical::{
     lattice_ball, lattice_ball_near, not_3d, push_ball, require_3d, require_adiabatic,
 };
+use crate::config::{Invalid, check};
 use crate::eos;
-use crate::io::params::{Invalid, check};
 use crate::particles::Particles;
 
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]

@@ -6,8 +6,8 @@ use serde::{Deserialize, Serialize};
 
 use super::{LatticeKind, box_volume, push_region, require_box};
 use crate::boundary;
+use crate::config::{Invalid, check};
 use crate::eos::Eos;
-use crate::io::params::{Invalid, check};
 use crate::math::Vector;
 use crate::particles::Particles;
 

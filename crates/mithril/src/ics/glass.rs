@@ -24,10 +24,10 @@ use std::sync::{Arc, Mutex, OnceLock};
 use serde::{Deserialize, Serialize};
 
 use crate::boundary::{self, BoundaryKind};
+use crate::config::{Invalid, check};
 use crate::eos::Eos;
 use crate::hydro::gradh_sph::GradhSph;
 use crate::hydro::{DensitySums, Hydrodynamics};
-use crate::io::params::{Invalid, check};
 use crate::kernel::{Kernel, M4};
 use crate::math::Vector;
 use crate::math::random::Random;

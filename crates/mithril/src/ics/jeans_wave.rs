@@ -23,8 +23,8 @@ use serde::{Deserialize, Serialize};
 use super::spherical::{invert_increasing, not_3d, require_3d};
 use super::{LatticeKind, box_volume, require_box};
 use crate::boundary::{self, BoundaryKind};
+use crate::config::{Invalid, check};
 use crate::eos::{self, Eos};
-use crate::io::params::{Invalid, check};
 use crate::math::Vector;
 use crate::particles::Particles;
 

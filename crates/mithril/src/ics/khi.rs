@@ -20,8 +20,8 @@ use serde::{Deserialize, Serialize};
 use super::require_box;
 use super::require_periodic;
 use crate::boundary;
+use crate::config::{Invalid, check};
 use crate::eos::{self, Eos};
-use crate::io::params::{Invalid, check};
 use crate::math::Vector;
 use crate::particles::Particles;
 

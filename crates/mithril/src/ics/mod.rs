@@ -23,8 +23,9 @@ use toml::Spanned;
 use toml::de::DeValue;
 
 use crate::boundary;
+use crate::config::{Decoder, Invalid, ParamError, check, suggestion};
 use crate::eos::{self, Eos};
-use crate::io::params::{Decoder, Invalid, ParamError, Parameters, check, suggestion};
+use crate::io::params::Parameters;
 use crate::math::Vector;
 use crate::particles::Particles;
 

@@ -8,8 +8,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::{LatticeKind, push_region};
+use crate::config::{Invalid, check};
 use crate::eos::{self, Eos};
-use crate::io::params::{Invalid, check};
 use crate::math::Vector;
 use crate::particles::Particles;
 

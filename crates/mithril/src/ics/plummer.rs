@@ -21,7 +21,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::spherical::{not_3d, require_3d};
-use crate::io::params::{Invalid, check};
+use crate::config::{Invalid, check};
 use crate::math::{Random, Vector};
 use crate::particles::Particles;
 

@@ -19,8 +19,8 @@ use super::spherical::{
     invert_increasing, lattice_ball_near, not_3d, push_ball, require_3d, require_adiabatic,
     stretch_radially,
 };
+use crate::config::{Invalid, check};
 use crate::eos::{self, Eos};
-use crate::io::params::{Invalid, check};
 use crate::particles::Particles;
 
 use std::f64::consts::PI;

@@ -9,8 +9,8 @@ use serde::{Deserialize, Serialize};
 
 use super::{LatticeKind, box_volume, push_region, require_box};
 use crate::boundary;
+use crate::config::{Invalid, check};
 use crate::eos::Eos;
-use crate::io::params::{Invalid, check};
 use crate::kernel::{Kernel, M4};
 use crate::math::Vector;
 use crate::particles::Particles;

@@ -8,8 +8,8 @@ use serde::{Deserialize, Serialize};
 
 use super::{FluidState, LatticeKind, box_volume, push_region, require_box, state_energy};
 use crate::boundary;
+use crate::config::{Invalid, check};
 use crate::eos::Eos;
-use crate::io::params::{Invalid, check};
 use crate::particles::Particles;
 
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]

@@ -16,8 +16,8 @@ use super::spherical::invert_increasing;
 use super::{LatticeKind, box_volume, require_box, require_periodic};
 use crate::analysis::SoundWave;
 use crate::boundary;
+use crate::config::{Invalid, check};
 use crate::eos::{self, Eos};
-use crate::io::params::{Invalid, check};
 use crate::math::Vector;
 use crate::particles::Particles;
 

@@ -4,8 +4,8 @@
 
 use super::LatticeKind;
 use super::lattice::fill_sphere;
+use crate::config::{Invalid, check};
 use crate::eos;
-use crate::io::params::{Invalid, check};
 use crate::math::Vector;
 use crate::particles::Particles;
 

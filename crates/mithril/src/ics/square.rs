@@ -17,8 +17,8 @@ use serde::{Deserialize, Serialize};
 
 use super::{LatticeKind, box_volume, push_region, require_box, require_periodic};
 use crate::boundary;
+use crate::config::{Invalid, check};
 use crate::eos::{self, Eos};
-use crate::io::params::{Invalid, check};
 use crate::math::Vector;
 use crate::particles::Particles;
 

@@ -2,7 +2,7 @@
 //! momentum conservation can be checked (and plotted) after any run.
 
 use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::{BufWriter, Seek, Write};
 use std::path::Path;
 
 use crate::math::Vector;
@@ -32,7 +32,7 @@ impl Conserved {
             c.mass += m;
             c.kinetic += 0.5 * m * p.vel[i].norm2();
             c.thermal += m * p.u[i];
-            c.potential += 0.5 * m * p.potential[i];
+            c.potential += 0.5 * m * p.gravity.potential[i];
             let mv: Vector<D> = p.vel[i] * m;
             let mv3 = mv.to_3d();
             let l = p.pos[i].cross_3d(&mv);
@@ -78,5 +78,31 @@ impl ConservedLog {
 
     pub fn flush(&mut self) -> std::io::Result<()> {
         self.out.flush()
+    }
+
+    /// Flushes and returns the file's length: the point a restart truncates back to.
+    pub fn flushed_len(&mut self) -> std::io::Result<u64> {
+        self.out.flush()?;
+        self.out.get_mut().stream_position()
+    }
+
+    /// Re-opens the log of an interrupted run, cut back to `len` bytes (the rows up to its
+    /// checkpoint), for appending.
+    pub fn resume(path: &Path, len: u64) -> std::io::Result<Self> {
+        let mut file = std::fs::OpenOptions::new().write(true).open(path)?;
+        if file.metadata()?.len() < len {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::UnexpectedEof,
+                format!(
+                    "{} is shorter than the checkpoint recorded ({len} bytes)",
+                    path.display()
+                ),
+            ));
+        }
+        file.set_len(len)?;
+        file.seek(std::io::SeekFrom::End(0))?;
+        Ok(Self {
+            out: BufWriter::new(file),
+        })
     }
 }

@@ -1,12 +1,13 @@
 //! Input and output: the parameter file, snapshots, and the run's log files.
 
+pub mod checkpoint;
 pub mod conserved;
 pub mod params;
 pub mod snapshot;
 
 use serde::{Deserialize, Serialize};
 
-use crate::io::params::{Invalid, check};
+use crate::config::{Invalid, check};
 
 /// `[output]`: where and how often the run writes.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -18,6 +19,10 @@ pub struct OutputParams {
     pub snapshot_dt: f64,
     /// Append a `conserved.csv` row every this many steps.
     pub conserved_every: u64,
+    /// Write a checkpoint every this many minutes of wall-clock time (0: never by the clock).
+    pub checkpoint_interval: f64,
+    /// Also write a checkpoint each time the simulated time passes a multiple of this.
+    pub checkpoint_dt: Option<f64>,
 }
 
 impl Default for OutputParams {
@@ -26,6 +31,8 @@ impl Default for OutputParams {
             dir: "out".into(),
             snapshot_dt: 0.1,
             conserved_every: 1,
+            checkpoint_interval: 60.0,
+            checkpoint_dt: None,
         }
     }
 }
@@ -42,6 +49,22 @@ impl OutputParams {
         )?;
         check(self.conserved_every >= 1, "output.conserved_every", || {
             "must be at least 1".into()
-        })
+        })?;
+        check(
+            self.checkpoint_interval >= 0.0 && self.checkpoint_interval.is_finite(),
+            "output.checkpoint_interval",
+            || {
+                format!(
+                    "must be a non-negative number of minutes, got {}",
+                    self.checkpoint_interval
+                )
+            },
+        )?;
+        if let Some(dt) = self.checkpoint_dt {
+            check(dt > 0.0 && dt.is_finite(), "output.checkpoint_dt", || {
+                format!("must be a positive time, got {dt}")
+            })?;
+        }
+        Ok(())
     }
 }

@@ -49,6 +49,7 @@ use hdf5_metno as hdf5;
 
 use crate::math::Vector;
 use crate::particles::Particles;
+use crate::particles::field::{Column, ColumnMut, FieldSet};
 
 /// Name of the `/Parameters` attribute that holds the full resolved parameter file as TOML text.
 pub const PARAMETERS_TEXT_ATTR: &str = "resolved_parameters_toml";
@@ -219,30 +220,18 @@ fn check_writable<const D: usize>(
         )));
     }
     let n = parts.len();
-    let lengths = [
-        ("mass", parts.mass.len()),
-        ("pos", parts.pos.len()),
-        ("vel", parts.vel.len()),
-        ("acc", parts.acc.len()),
-        ("h", parts.h.len()),
-        ("rho", parts.rho.len()),
-        ("u", parts.u.len()),
-        ("du_dt", parts.du_dt.len()),
-        ("pressure", parts.pressure.len()),
-        ("sound_speed", parts.sound_speed.len()),
-        ("omega", parts.omega.len()),
-        ("div_v", parts.div_v.len()),
-        ("alpha", parts.alpha.len()),
-        ("curl_v", parts.curl_v.len()),
-        ("div_v_dt", parts.div_v_dt.len()),
-        ("potential", parts.potential.len()),
-    ];
-    for (name, len) in lengths {
-        if len != n {
-            return Err(invalid(format!(
-                "particle field {name} has {len} entries but there are {n} particle ids"
-            )));
+    let mut bad = None;
+    parts.columns(&mut |spec, column| {
+        if bad.is_none() && column.len() != n {
+            bad = Some(format!(
+                "particle field {} has {} entries but there are {n} particle ids",
+                spec.name,
+                column.len()
+            ));
         }
+    });
+    if let Some(reason) = bad {
+        return Err(invalid(reason));
     }
     Ok(())
 }
@@ -336,34 +325,32 @@ fn write_header(
     Ok(())
 }
 
+/// Every field the registry declares with a snapshot name, in declaration order.
 fn write_gas<const D: usize>(
     gas: &Group,
     path: &Path,
     parts: &Particles<D>,
 ) -> Result<(), SnapshotError> {
-    vector_dataset(gas, path, "Coordinates", &parts.pos)?;
-    vector_dataset(gas, path, "Velocities", &parts.vel)?;
-    vector_dataset(gas, path, "Acceleration", &parts.acc)?;
-    scalar_dataset(gas, path, "Masses", &parts.mass)?;
-    scalar_dataset(gas, path, "ParticleIDs", &parts.id)?;
-    let fields: [(&str, &[f64]); 12] = [
-        ("SmoothingLength", &parts.h),
-        ("Density", &parts.rho),
-        ("InternalEnergy", &parts.u),
-        ("Pressure", &parts.pressure),
-        ("SoundSpeed", &parts.sound_speed),
-        ("Potential", &parts.potential),
-        ("ViscosityAlpha", &parts.alpha),
-        ("GradhOmega", &parts.omega),
-        ("VelocityDivergence", &parts.div_v),
-        ("InternalEnergyRate", &parts.du_dt),
-        ("VelocityCurl", &parts.curl_v),
-        ("VelocityDivergenceRate", &parts.div_v_dt),
-    ];
-    for (name, data) in fields {
-        scalar_dataset(gas, path, name, data)?;
-    }
-    Ok(())
+    let mut result = Ok(());
+    parts.columns(&mut |spec, column| {
+        let Some(name) = spec.snapshot else {
+            return;
+        };
+        if result.is_err() {
+            return;
+        }
+        result = match column {
+            Column::F64(v) => scalar_dataset(gas, path, name, v),
+            Column::U64(v) => scalar_dataset(gas, path, name, v),
+            Column::U8(v) => scalar_dataset(gas, path, name, v),
+            Column::Bool(v) => {
+                let bytes: Vec<u8> = v.iter().map(|&b| u8::from(b)).collect();
+                scalar_dataset(gas, path, name, &bytes)
+            }
+            Column::Vector(v) => vector_dataset(gas, path, name, v),
+        };
+    });
+    result
 }
 
 /// An N×3 dataset of doubles, zero-padded below 3D.
@@ -682,39 +669,43 @@ pub fn read_snapshot<const D: usize>(
     let u = reader
         .values::<f64>("InternalEnergy", n)?
         .ok_or_else(|| reader.missing("InternalEnergy"))?;
-    let optional = |name: &str, default: f64| -> Result<Vec<f64>, SnapshotError> {
-        Ok(reader
-            .values::<f64>(name, n)?
-            .unwrap_or_else(|| vec![default; n]))
-    };
-
-    let parts = Particles {
-        id,
-        mass,
-        pos,
-        vel,
-        acc: reader
-            .vectors::<D>("Acceleration", Some(n))?
-            .unwrap_or_else(|| vec![Vector::zero(); n]),
-        h: optional("SmoothingLength", 0.0)?,
-        rho: optional("Density", 0.0)?,
-        u,
-        du_dt: optional("InternalEnergyRate", 0.0)?,
-        pressure: optional("Pressure", 0.0)?,
-        sound_speed: optional("SoundSpeed", 0.0)?,
-        omega: optional("GradhOmega", 1.0)?,
-        div_v: optional("VelocityDivergence", 0.0)?,
-        alpha: optional("ViscosityAlpha", 0.0)?,
-        curl_v: optional("VelocityCurl", 0.0)?,
-        div_v_dt: optional("VelocityDivergenceRate", 0.0)?,
-        div_v_prev: vec![f64::NAN; n],
-        shock_limiter: vec![1.0; n],
-        potential: optional("Potential", 0.0)?,
-        v_signal: vec![0.0; n],
-        zeta: vec![0.0; n],
-        gravity_accel: vec![0.0; n],
-        hydro_aux: vec![0.0; n],
-    };
+    // The required fields are read above; every other declared snapshot field is read if
+    // present and otherwise keeps its declared default.
+    let mut parts = Particles::<D>::with_len(n);
+    parts.id = id;
+    parts.mass = mass;
+    parts.pos = pos;
+    parts.vel = vel;
+    parts.u = u;
+    const REQUIRED: [&str; 5] = [
+        "ParticleIDs",
+        "Masses",
+        "Coordinates",
+        "Velocities",
+        "InternalEnergy",
+    ];
+    let mut result = Ok(());
+    parts.columns_mut(&mut |spec, column| {
+        let Some(name) = spec.snapshot else {
+            return;
+        };
+        if result.is_err() || REQUIRED.contains(&name) {
+            return;
+        }
+        result = match column {
+            ColumnMut::F64(v) => reader.values::<f64>(name, n).map(|d| d.map(|d| *v = d)),
+            ColumnMut::U64(v) => reader.values::<u64>(name, n).map(|d| d.map(|d| *v = d)),
+            ColumnMut::U8(v) => reader.values::<u8>(name, n).map(|d| d.map(|d| *v = d)),
+            ColumnMut::Bool(v) => reader
+                .values::<u8>(name, n)
+                .map(|d| d.map(|d| *v = d.iter().map(|&b| b != 0).collect())),
+            ColumnMut::Vector(v) => reader
+                .vectors::<D>(name, Some(n))
+                .map(|d| d.map(|d| *v = d)),
+        }
+        .map(|_| ());
+    });
+    result?;
     Ok((parts, meta))
 }
 
@@ -1001,12 +992,12 @@ mod tests {
             p.du_dt[i] = rng.f64();
             p.pressure[i] = rng.f64();
             p.sound_speed[i] = rng.f64();
-            p.omega[i] = rng.f64();
+            p.sph.omega[i] = rng.f64();
             p.div_v[i] = rng.f64();
-            p.alpha[i] = rng.f64();
-            p.curl_v[i] = rng.f64();
-            p.div_v_dt[i] = rng.f64();
-            p.potential[i] = rng.f64();
+            p.visc.alpha[i] = rng.f64();
+            p.visc.curl_v[i] = rng.f64();
+            p.visc.div_v_dt[i] = rng.f64();
+            p.gravity.potential[i] = rng.f64();
         }
         if n > 3 {
             // Awkward values must survive bit for bit as well.
@@ -1081,12 +1072,12 @@ mod tests {
         assert_bits_eq("du_dt", &a.du_dt, &b.du_dt);
         assert_bits_eq("pressure", &a.pressure, &b.pressure);
         assert_bits_eq("sound_speed", &a.sound_speed, &b.sound_speed);
-        assert_bits_eq("omega", &a.omega, &b.omega);
+        assert_bits_eq("omega", &a.sph.omega, &b.sph.omega);
         assert_bits_eq("div_v", &a.div_v, &b.div_v);
-        assert_bits_eq("alpha", &a.alpha, &b.alpha);
-        assert_bits_eq("curl_v", &a.curl_v, &b.curl_v);
-        assert_bits_eq("div_v_dt", &a.div_v_dt, &b.div_v_dt);
-        assert_bits_eq("potential", &a.potential, &b.potential);
+        assert_bits_eq("alpha", &a.visc.alpha, &b.visc.alpha);
+        assert_bits_eq("curl_v", &a.visc.curl_v, &b.visc.curl_v);
+        assert_bits_eq("div_v_dt", &a.visc.div_v_dt, &b.visc.div_v_dt);
+        assert_bits_eq("potential", &a.gravity.potential, &b.gravity.potential);
     }
 
     fn round_trip<const D: usize>(n: usize) {
@@ -1376,7 +1367,7 @@ mod tests {
         assert_eq!(p.pos[1].0, [0.75, 1.0, 1.25]);
         assert_eq!(p.u, vec![1.5; 4]);
         assert_eq!(p.h, vec![0.0; 4]);
-        assert_eq!(p.omega, vec![1.0; 4]);
+        assert_eq!(p.sph.omega, vec![1.0; 4]);
         assert_eq!(meta.time, 2.5);
         assert_eq!(meta.dimension, 3);
         assert_eq!(meta.box_max, [10.0; 3]);

@@ -40,22 +40,30 @@ use rayon::prelude::*;
 use crate::error::{Error, Result};
 use crate::hydro::Hydrodynamics;
 use crate::kernel::Kernel;
-use crate::math::Vector;
 use crate::neighbours::neighbour_max;
-use crate::simulation::{Simulation, permute_vec};
+use crate::particles::{FieldSet, Units};
+use crate::simulation::Simulation;
 
-/// Per-particle block-timestep state and the current cycle.
+crate::field_set! {
+    /// Each particle's block-timestep state.
+    pub struct BlockSlots {
+        /// Level of the particle's current step (0 = dt_top).
+        level: u8 = 0 => ;
+        /// Tick at which the particle's current step began.
+        t_begin: u64 = 0 => ;
+        /// Tick at which the particle's current step ends.
+        t_end: u64 = 0 => ;
+        /// Whether its step ends at the current tick.
+        active: bool = true => ;
+        /// Timestep the particle asked for at the end of its last step.
+        dt_want: f64 = 0.0 => units(Units::TIME);
+    }
+}
+
+/// The block-timestep state: per particle (`slots`) and of the current cycle.
 #[derive(Debug, Clone, Default)]
 pub struct BlockState {
-    /// Level of each particle's current step (0 = dt_top).
-    pub level: Vec<u8>,
-    /// Tick at which each particle's current step began and ends.
-    pub t_begin: Vec<u64>,
-    pub t_end: Vec<u64>,
-    /// Whose step ends at the current tick.
-    pub active: Vec<bool>,
-    /// Timestep each particle asked for at the end of its last step.
-    dt_want: Vec<f64>,
+    pub slots: BlockSlots,
     /// Limiter scratch.
     gathered: Vec<u8>,
     scattered: Vec<u8>,
@@ -77,13 +85,39 @@ impl BlockState {
     /// Re-orders the per-slot arrays with the particles (slot k takes old slot perm[k]).
     pub fn permute(&mut self, perm: &[usize]) {
         let n = perm.len();
-        if self.level.len() == n {
-            permute_vec(&mut self.level, perm);
-            permute_vec(&mut self.t_begin, perm);
-            permute_vec(&mut self.t_end, perm);
-            permute_vec(&mut self.active, perm);
-            permute_vec(&mut self.dt_want, perm);
+        if FieldSet::<1>::len(&self.slots) == n {
+            FieldSet::<1>::permute(&mut self.slots, perm);
         }
+    }
+
+    /// The cycle's integers (in_cycle, updates since the last rebuild, tick, cycle length,
+    /// lands_on_end, woken, deepened) and reals (tick length, cycle start): with `slots`, all
+    /// the state a restart needs.
+    pub fn cycle_state(&self) -> ([u64; 7], [f64; 2]) {
+        (
+            [
+                u64::from(self.in_cycle),
+                self.updates_since_rebuild,
+                self.tick,
+                self.cycle_len,
+                u64::from(self.lands_on_end),
+                self.woken,
+                self.deepened,
+            ],
+            [self.tick_dt, self.cycle_start],
+        )
+    }
+
+    /// Restores what `cycle_state` returned.
+    pub fn set_cycle_state(&mut self, ints: [u64; 7], reals: [f64; 2]) {
+        self.in_cycle = ints[0] != 0;
+        self.updates_since_rebuild = ints[1];
+        self.tick = ints[2];
+        self.cycle_len = ints[3];
+        self.lands_on_end = ints[4] != 0;
+        self.woken = ints[5];
+        self.deepened = ints[6];
+        [self.tick_dt, self.cycle_start] = reals;
     }
 
     /// Whether every particle is at the end of a step (between cycles).
@@ -107,8 +141,8 @@ impl BlockState {
         self.cycle_len *= 2;
         self.tick *= 2;
         self.tick_dt *= 0.5;
-        self.t_begin.iter_mut().for_each(|t| *t *= 2);
-        self.t_end.iter_mut().for_each(|t| *t *= 2);
+        self.slots.t_begin.iter_mut().for_each(|t| *t *= 2);
+        self.slots.t_end.iter_mut().for_each(|t| *t *= 2);
         self.deepened += 1;
         true
     }
@@ -136,18 +170,14 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         let levels = self.params.time.block_levels;
         let deepest = (levels - 1) as u8;
         let mut st = std::mem::take(&mut self.block);
-        st.level.resize(n, 0);
-        st.t_begin.resize(n, 0);
-        st.t_end.resize(n, 0);
-        st.active.resize(n, true);
-        st.dt_want.resize(n, 0.0);
+        FieldSet::<D>::resize(&mut st.slots, n);
         let cycle_start = !st.in_cycle;
         // Who starts a new step now: everyone at a cycle start, else those whose step just ended.
         st.starting.clear();
         if cycle_start {
             st.starting.resize(n, true);
         } else {
-            st.starting.extend_from_slice(&st.active);
+            st.starting.extend_from_slice(&st.slots.active);
         }
         let want: Vec<(usize, f64)> = (0..n)
             .into_par_iter()
@@ -155,10 +185,11 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             .map(|i| (i, self.particle_timestep(i)))
             .collect();
         for &(i, dt) in &want {
-            st.dt_want[i] = dt;
+            st.slots.dt_want[i] = dt;
         }
         if cycle_start {
             let (lo, hi) = st
+                .slots
                 .dt_want
                 .iter()
                 .fold((f64::INFINITY, 0.0f64), |(lo, hi), &d| {
@@ -189,8 +220,8 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             st.cycle_start = self.time;
             st.lands_on_end = top == to_end;
             st.in_cycle = true;
-            st.t_begin.iter_mut().for_each(|t| *t = 0);
-            st.t_end.iter_mut().for_each(|t| *t = 0);
+            st.slots.t_begin.iter_mut().for_each(|t| *t = 0);
+            st.slots.t_end.iter_mut().for_each(|t| *t = 0);
         }
         // Levels of the starting particles from their own timesteps.
         for &(i, dt) in &want {
@@ -206,29 +237,28 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             }
             if !cycle_start {
                 // Up by one level at most per step, ...
-                l = l.max(st.level[i].saturating_sub(1));
+                l = l.max(st.slots.level[i].saturating_sub(1));
             }
             // ... and only onto a level whose steps start at this tick.
             while st.tick % st.ticks(l) != 0 {
                 l += 1;
             }
-            st.level[i] = l;
+            st.slots.level[i] = l;
         }
         if self.params.time.limiter {
             self.limit_levels(&mut st);
         }
         // Opening half kick of the starting particles: v_{1/2} = v + a dt_i/2.
         let evolve_u = self.evolves_energy();
-        self.vel_half.resize(n, Vector::zero());
-        self.u_half.resize(n, 0.0);
+        self.half.resize(n);
         {
             let p = &self.parts;
             for &(i, _) in &want {
-                st.t_begin[i] = st.tick;
-                st.t_end[i] = st.tick + st.ticks(st.level[i]);
-                let dt_i = st.ticks(st.level[i]) as f64 * st.tick_dt;
-                self.vel_half[i] = p.vel[i] + p.acc[i] * (0.5 * dt_i);
-                self.u_half[i] = if evolve_u {
+                st.slots.t_begin[i] = st.tick;
+                st.slots.t_end[i] = st.tick + st.ticks(st.slots.level[i]);
+                let dt_i = st.ticks(st.slots.level[i]) as f64 * st.tick_dt;
+                self.half.vel_half[i] = p.vel[i] + p.acc[i] * (0.5 * dt_i);
+                self.half.u_half[i] = if evolve_u {
                     p.u[i] + p.du_dt[i] * (0.5 * dt_i)
                 } else {
                     p.u[i]
@@ -236,19 +266,19 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             }
         }
         // Drift everyone to the next tick at which a step ends.
-        let next = st.t_end.iter().copied().min().unwrap_or(st.cycle_len);
+        let next = st.slots.t_end.iter().copied().min().unwrap_or(st.cycle_len);
         let dt_drift = (next - st.tick) as f64 * st.tick_dt;
         for i in 0..n {
-            st.active[i] = st.t_end[i] == next;
+            st.slots.active[i] = st.slots.t_end[i] == next;
         }
         let b = self.boundary;
         {
             let p = &mut self.parts;
             for i in 0..n {
-                let mut vh = self.vel_half[i];
+                let mut vh = self.half.vel_half[i];
                 p.pos[i] += vh * dt_drift;
                 p.h[i] *= (p.div_v[i] * dt_drift / D as f64).exp();
-                if !st.active[i] {
+                if !st.slots.active[i] {
                     // Continuity: d ln rho / dt = -div v.
                     p.rho[i] *= (-p.div_v[i] * dt_drift).exp();
                 }
@@ -259,15 +289,16 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                         p.acc[i][k] = -p.acc[i][k];
                     }
                 }
-                self.vel_half[i] = vh;
+                self.half.vel_half[i] = vh;
                 // Predicted to the new time: v = v_{1/2} + a (t - t_mid).
-                let since_mid =
-                    (next as f64 - 0.5 * (st.t_begin[i] + st.t_end[i]) as f64) * st.tick_dt;
+                let since_mid = (next as f64
+                    - 0.5 * (st.slots.t_begin[i] + st.slots.t_end[i]) as f64)
+                    * st.tick_dt;
                 p.vel[i] = vh + p.acc[i] * since_mid;
                 if evolve_u {
-                    p.u[i] = self.u_half[i] + p.du_dt[i] * since_mid;
+                    p.u[i] = self.half.u_half[i] + p.du_dt[i] * since_mid;
                 }
-                if !st.active[i] {
+                if !st.slots.active[i] {
                     self.scheme.predicted(p, i);
                 }
             }
@@ -277,7 +308,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         self.step += 1;
         // Rebuild (and re-order) as often per particle-update as the global scheme does: after
         // every `tree.rebuild_every` x N active updates. In between the tree is re-stocked.
-        let n_active = st.active.iter().filter(|&&a| a).count() as u64;
+        let n_active = st.slots.active.iter().filter(|&&a| a).count() as u64;
         st.updates_since_rebuild += n_active;
         if st.updates_since_rebuild >= n as u64 * self.params.tree.rebuild_every {
             st.updates_since_rebuild = 0;
@@ -285,9 +316,9 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             self.rebuild_tree();
             st = std::mem::take(&mut self.block);
         }
-        let active = std::mem::take(&mut st.active);
+        let active = std::mem::take(&mut st.slots.active);
         let res = self.compute_forces_for(Some(&active));
-        st.active = active;
+        st.slots.active = active;
         if let Err(e) = res {
             self.block = st;
             return Err(e);
@@ -295,15 +326,15 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         // Closing half kick of the active particles, then their end-of-step hooks.
         let mut count = 0;
         for i in 0..n {
-            if !st.active[i] {
+            if !st.slots.active[i] {
                 continue;
             }
             count += 1;
-            let dt_i = (st.t_end[i] - st.t_begin[i]) as f64 * st.tick_dt;
+            let dt_i = (st.slots.t_end[i] - st.slots.t_begin[i]) as f64 * st.tick_dt;
             let p = &mut self.parts;
-            p.vel[i] = self.vel_half[i] + p.acc[i] * (0.5 * dt_i);
+            p.vel[i] = self.half.vel_half[i] + p.acc[i] * (0.5 * dt_i);
             if evolve_u {
-                p.u[i] = self.u_half[i] + p.du_dt[i] * (0.5 * dt_i);
+                p.u[i] = self.half.u_half[i] + p.du_dt[i] * (0.5 * dt_i);
             }
             self.end_of_step(i, dt_i);
         }
@@ -348,7 +379,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             &support,
             &self.boundary,
             &st.starting,
-            &st.level,
+            &st.slots.level,
             &mut gathered,
             &mut scattered,
         );
@@ -356,28 +387,28 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         let b = self.boundary;
         for i in 0..self.parts.len() {
             if st.starting[i] {
-                st.level[i] = st.level[i].max(gathered[i].saturating_sub(delta));
+                st.slots.level[i] = st.slots.level[i].max(gathered[i].saturating_sub(delta));
                 continue;
             }
             let demand = scattered[i].saturating_sub(delta);
-            if demand <= st.level[i] {
+            if demand <= st.slots.level[i] {
                 continue;
             }
             let len = st.ticks(demand);
             let new_end = (st.tick / len + 1) * len;
-            if new_end < st.t_end[i] {
-                let dt_old = (st.t_end[i] - st.t_begin[i]) as f64 * st.tick_dt;
-                let dt_new = (new_end - st.t_begin[i]) as f64 * st.tick_dt;
-                let elapsed = (st.tick - st.t_begin[i]) as f64 * st.tick_dt;
+            if new_end < st.slots.t_end[i] {
+                let dt_old = (st.slots.t_end[i] - st.slots.t_begin[i]) as f64 * st.tick_dt;
+                let dt_new = (new_end - st.slots.t_begin[i]) as f64 * st.tick_dt;
+                let elapsed = (st.tick - st.slots.t_begin[i]) as f64 * st.tick_dt;
                 let p = &mut self.parts;
                 // Kick correction: the opening half kick becomes a dt_new / 2.
                 let dv = p.acc[i] * (0.5 * (dt_new - dt_old));
-                self.vel_half[i] += dv;
+                self.half.vel_half[i] += dv;
                 if evolve_u {
-                    self.u_half[i] += p.du_dt[i] * (0.5 * (dt_new - dt_old));
+                    self.half.u_half[i] += p.du_dt[i] * (0.5 * (dt_new - dt_old));
                 }
                 // The drift so far, redone with the corrected half-step velocity.
-                let mut vh = self.vel_half[i];
+                let mut vh = self.half.vel_half[i];
                 p.pos[i] += dv * elapsed;
                 let before = vh;
                 b.apply(&mut p.pos[i], &mut vh);
@@ -386,11 +417,11 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                         p.acc[i][k] = -p.acc[i][k];
                     }
                 }
-                self.vel_half[i] = vh;
-                st.t_end[i] = new_end;
+                self.half.vel_half[i] = vh;
+                st.slots.t_end[i] = new_end;
                 st.woken += 1;
             }
-            st.level[i] = demand;
+            st.slots.level[i] = demand;
         }
         st.gathered = gathered;
         st.scattered = scattered;

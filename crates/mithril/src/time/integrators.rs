@@ -14,7 +14,19 @@
 use crate::error::Result;
 use crate::hydro::Hydrodynamics;
 use crate::math::Vector;
+use crate::particles::{FieldSet, Units};
 use crate::simulation::Simulation;
+
+crate::field_set! {
+    /// The leapfrogs' half-step state, per slot: written at the opening kick, read at the
+    /// closing one (within a global step; across sub-steps under block timesteps).
+    pub struct HalfStep<const D: usize> {
+        /// v_{n+1/2} (KDK; v_n for DKD).
+        vel_half: Vector<D> = Vector::zero() => units(Units::VELOCITY);
+        /// u_{n+1/2} (KDK; u_n for DKD).
+        u_half: f64 = 0.0 => units(Units::SPECIFIC_ENERGY);
+    }
+}
 
 /// Reflects `x` (and `v`) at the walls and flips `acc` and `extra` on every axis where `v`
 /// changed sign.
@@ -49,8 +61,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     pub(crate) fn step_leapfrog_kdk(&mut self, dt: f64) -> Result<()> {
         let n = self.parts.len();
         let evolve_u = self.evolves_energy();
-        self.vel_half.resize(n, Vector::zero());
-        self.u_half.resize(n, 0.0);
+        self.half.resize(n);
         let b = self.boundary;
         let p = &mut self.parts;
         for i in 0..n {
@@ -60,13 +71,13 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             // start of the next h-rho solve, a Newton step or two from convergence.
             p.h[i] *= (p.div_v[i] * dt / D as f64).exp();
             apply_boundary(&b, &mut p.pos[i], &mut vh, &mut p.acc[i], None);
-            self.vel_half[i] = vh;
+            self.half.vel_half[i] = vh;
             p.vel[i] = vh + p.acc[i] * (0.5 * dt);
             if evolve_u {
-                self.u_half[i] = p.u[i] + p.du_dt[i] * (0.5 * dt);
-                p.u[i] = self.u_half[i] + p.du_dt[i] * (0.5 * dt);
+                self.half.u_half[i] = p.u[i] + p.du_dt[i] * (0.5 * dt);
+                p.u[i] = self.half.u_half[i] + p.du_dt[i] * (0.5 * dt);
             } else {
-                self.u_half[i] = p.u[i];
+                self.half.u_half[i] = p.u[i];
             }
         }
         self.time += dt;
@@ -74,9 +85,9 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         self.compute_forces()?;
         let p = &mut self.parts;
         for i in 0..n {
-            p.vel[i] = self.vel_half[i] + p.acc[i] * (0.5 * dt);
+            p.vel[i] = self.half.vel_half[i] + p.acc[i] * (0.5 * dt);
             if evolve_u {
-                p.u[i] = self.u_half[i] + p.du_dt[i] * (0.5 * dt);
+                p.u[i] = self.half.u_half[i] + p.du_dt[i] * (0.5 * dt);
             }
         }
         Ok(())
@@ -93,8 +104,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     pub(crate) fn step_leapfrog_dkd(&mut self, dt: f64) -> Result<()> {
         let n = self.parts.len();
         let evolve_u = self.evolves_energy();
-        self.vel_half.resize(n, Vector::zero());
-        self.u_half.resize(n, 0.0);
+        self.half.resize(n);
         let b = self.boundary;
         let p = &mut self.parts;
         for i in 0..n {
@@ -103,8 +113,8 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             p.h[i] *= (p.div_v[i] * dt / D as f64).exp();
             apply_boundary(&b, &mut p.pos[i], &mut v, &mut p.acc[i], None);
             // v_n and u_n, kept for the kick; the force sees them predicted to the mid-point.
-            self.vel_half[i] = v;
-            self.u_half[i] = p.u[i];
+            self.half.vel_half[i] = v;
+            self.half.u_half[i] = p.u[i];
             p.vel[i] = v + p.acc[i] * (0.5 * dt);
             if evolve_u {
                 p.u[i] += p.du_dt[i] * (0.5 * dt);
@@ -115,12 +125,12 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         self.compute_forces()?;
         let p = &mut self.parts;
         for i in 0..n {
-            let mut v = self.vel_half[i] + p.acc[i] * dt;
+            let mut v = self.half.vel_half[i] + p.acc[i] * dt;
             p.pos[i] += v * (0.5 * dt);
             apply_boundary(&b, &mut p.pos[i], &mut v, &mut p.acc[i], None);
             p.vel[i] = v;
             if evolve_u {
-                p.u[i] = self.u_half[i] + p.du_dt[i] * dt;
+                p.u[i] = self.half.u_half[i] + p.du_dt[i] * dt;
             }
         }
         Ok(())

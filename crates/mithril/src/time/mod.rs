@@ -16,7 +16,7 @@ pub mod integrators;
 
 use serde::{Deserialize, Serialize};
 
-use crate::io::params::{Invalid, check};
+use crate::config::{Invalid, check};
 
 /// `[time]`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]

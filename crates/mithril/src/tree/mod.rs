@@ -13,7 +13,7 @@ pub mod octree;
 
 use serde::{Deserialize, Serialize};
 
-use crate::io::params::{Invalid, check};
+use crate::config::{Invalid, check};
 
 /// `[tree]`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]

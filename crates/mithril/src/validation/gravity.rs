@@ -367,26 +367,10 @@ kind = "evrard"
 u = 0.05
 "#;
 
-/// The Evrard reference solution at t = 0.8 (columns r, rho, u, v_r), from the shared
-/// reference folder: `MITHRIL_REFERENCE_DIR`, else `../shared/reference` next to the
-/// workspace this binary was built from (as `tests/common` finds it).
+/// The Evrard reference solution at t = 0.8 (columns r, rho, u, v_r), compiled into the
+/// library (`analysis::evrard`).
 fn evrard_reference() -> Result<ReferenceTable> {
-    let dir = std::env::var_os("MITHRIL_REFERENCE_DIR")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/reference"));
-    let path = dir.join("evrard-solution-t0.8.dat");
-    let table = ReferenceTable::read(&path).map_err(|e| {
-        Error::Reference(format!(
-            "{e} (set MITHRIL_REFERENCE_DIR to the folder holding it)"
-        ))
-    })?;
-    if table.columns.len() != 4 {
-        return Err(Error::Reference(format!(
-            "{}: expected 4 columns (r, rho, u, v_r)",
-            path.display()
-        )));
-    }
-    Ok(table)
+    crate::analysis::evrard::reference().map_err(|e| Error::Reference(e.to_string()))
 }
 
 /// Evrard (1988) collapse to t = 0.8 against the 1D reference (`tests/evrard.rs`, where the

@@ -22,7 +22,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::io::params::{Invalid, check};
+use crate::config::{Invalid, check};
 
 /// `[conductivity]`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -193,7 +193,7 @@ mod tests {
         parts.push(1, 1.1, Vector([0.07, 0.05]), Vector::zero(), 0.3, 0.08);
         for (i, rho) in [(0, 0.9), (1, 2.7)] {
             parts.rho[i] = rho;
-            parts.omega[i] = 1.0 + 0.1 * i as f64;
+            parts.sph.omega[i] = 1.0 + 0.1 * i as f64;
             parts.pressure[i] = 0.4 * rho * parts.u[i];
             parts.sound_speed[i] = (1.4f64 * 0.4 * parts.u[i]).sqrt();
         }

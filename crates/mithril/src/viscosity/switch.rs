@@ -67,22 +67,23 @@ impl Switch {
         let Some(g) = velocity_gradient::gradient(s) else {
             // Too few neighbours to invert the correction matrix: keep the plain div v,
             // count the curl as zero.
-            p.curl_v[i] = 0.0;
+            p.visc.curl_v[i] = 0.0;
             if self.kind == SwitchKind::Balsara {
-                p.alpha[i] = self.alpha;
+                p.visc.alpha[i] = self.alpha;
             }
             return;
         };
         let k = velocity_gradient::kinematics(&g);
         p.div_v[i] = k.div;
-        p.curl_v[i] = k.curl;
+        p.visc.curl_v[i] = k.curl;
         match self.kind {
             SwitchKind::Balsara => {
-                p.alpha[i] = self.alpha * balsara::factor(k.div, k.curl, p.sound_speed[i], s.h);
+                p.visc.alpha[i] =
+                    self.alpha * balsara::factor(k.div, k.curl, p.sound_speed[i], s.h);
             }
             SwitchKind::CullenDehnen => {
                 let r = s.sign_div_rho / s.rho;
-                p.shock_limiter[i] = cullen_dehnen::limiter(k.div, r, k.shear2);
+                p.visc.shock_limiter[i] = cullen_dehnen::limiter(k.div, r, k.shear2);
             }
             _ => {}
         }
@@ -94,8 +95,8 @@ impl Switch {
         match self.kind {
             SwitchKind::None | SwitchKind::Balsara => {}
             SwitchKind::MorrisMonaghan => {
-                p.alpha[i] = morris_monaghan::step(
-                    p.alpha[i],
+                p.visc.alpha[i] = morris_monaghan::step(
+                    p.visc.alpha[i],
                     p.div_v[i],
                     p.h[i],
                     p.sound_speed[i],
@@ -106,15 +107,15 @@ impl Switch {
                 );
             }
             SwitchKind::CullenDehnen => {
-                let prev = p.div_v_prev[i];
+                let prev = p.visc.div_v_prev[i];
                 let rate = if prev.is_finite() && dt > 0.0 {
                     (p.div_v[i] - prev) / dt
                 } else {
                     0.0
                 };
-                p.div_v_dt[i] = rate;
-                p.div_v_prev[i] = p.div_v[i];
-                let a = p.shock_limiter[i] * (-rate).max(0.0);
+                p.visc.div_v_dt[i] = rate;
+                p.visc.div_v_prev[i] = p.div_v[i];
+                let a = p.visc.shock_limiter[i] * (-rate).max(0.0);
                 // Before the first force loop there is no signal velocity yet: c_i.
                 let v_sig = if p.v_signal[i] > 0.0 {
                     0.5 * p.v_signal[i]
@@ -124,8 +125,8 @@ impl Switch {
                 // CD10's h is the kernel's support radius.
                 let radius = support * p.h[i];
                 let loc = cullen_dehnen::alpha_loc(self.alpha_max, radius, a, v_sig);
-                p.alpha[i] = cullen_dehnen::step(
-                    p.alpha[i],
+                p.visc.alpha[i] = cullen_dehnen::step(
+                    p.visc.alpha[i],
                     loc,
                     radius,
                     v_sig,

@@ -58,32 +58,6 @@ pub fn momentum_error<const D: usize>(sim: &Simulation<D, GradhSph<M4>>, s: &Run
         / scale
 }
 
-/// The shared reference-data folder: `MITHRIL_REFERENCE_DIR` if set, else `../shared/reference`
-/// next to the workspace root (the first folder above this crate holding `Cargo.lock`).
-pub fn reference_dir() -> std::path::PathBuf {
-    if let Some(dir) = std::env::var_os("MITHRIL_REFERENCE_DIR") {
-        return dir.into();
-    }
-    let crate_dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let root = crate_dir
-        .ancestors()
-        .find(|d| d.join("Cargo.lock").is_file())
-        .unwrap_or(crate_dir);
-    root.join("../shared/reference")
-}
-
-/// A reference file by name, with a message that says where it was looked for if it is missing.
-pub fn reference_file(name: &str) -> std::path::PathBuf {
-    let path = reference_dir().join(name);
-    assert!(
-        path.is_file(),
-        "reference solution {} not found: it is expected in ../shared/reference relative to \
-         the repository root (or set MITHRIL_REFERENCE_DIR to the folder holding {name})",
-        path.display()
-    );
-    path
-}
-
 /// Largest relative total-energy change from `e0` seen while stepping `sim` to `t_end` with the
 /// global timestep, checked after every step.
 pub fn step_to<S: mithril::hydro::Hydrodynamics<3>>(

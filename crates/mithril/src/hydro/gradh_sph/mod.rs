@@ -76,7 +76,7 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for GradhSph<K> {
 
     fn finish_density(&self, p: &mut Particles<D>, i: usize, s: &DensitySums<D>) {
         let omega = 1.0 + s.h / (D as f64 * s.rho) * s.dw_dh;
-        p.omega[i] = omega;
+        p.sph.omega[i] = omega;
         p.div_v[i] = s.div_v_sum / (omega * s.rho);
         p.pressure[i] = self.eos.pressure(s.rho, p.u[i]);
         p.sound_speed[i] = self.eos.sound_speed(p.u[i]);
@@ -92,9 +92,9 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for GradhSph<K> {
             mass: p.mass[j],
             h: p.h[j],
             rho,
-            pfac: p.pressure[j] / (p.omega[j] * rho * rho),
+            pfac: p.pressure[j] / (p.sph.omega[j] * rho * rho),
             sound_speed: p.sound_speed[j],
-            alpha: p.alpha[j],
+            alpha: p.visc.alpha[j],
             u: p.u[j],
             pressure: p.pressure[j],
         }

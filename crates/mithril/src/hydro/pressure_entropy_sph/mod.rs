@@ -118,13 +118,13 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for PressureEntropySph<K> {
 
     fn finish_density(&self, p: &mut Particles<D>, i: usize, s: &DensitySums<D>) {
         let omega = 1.0 + s.h / (D as f64 * s.rho) * s.dw_dh;
-        p.omega[i] = omega;
+        p.sph.omega[i] = omega;
         p.div_v[i] = s.div_v_sum / (omega * s.rho);
         // P_i = (gamma - 1) sum_j m_j u_j W_ij (Saitoh & Makino 2013 eq. 12).
         p.pressure[i] = self.gamma_minus_1 * s.weighted;
         // q_i = h_i (dy_i/dh_i) / (D rho_i Omega_i): the h-dependence of y through the
         // mass-density constraint on h (Hopkins 2013 eq. 8).
-        p.hydro_aux[i] = match self.h_from {
+        p.sph.hydro_aux[i] = match self.h_from {
             SmoothingFrom::Density => s.h * s.weighted_dh / (D as f64 * s.rho * omega),
             // With h fixed by y itself (x~ = x in Hopkins 2013 eq. 8) f_ij is independent of
             // j: f_ij = 1 / Omega_y,i, Omega_y = 1 + h_i / (D y_i) dy_i/dh_i (grad-h SPH with y
@@ -145,7 +145,7 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for PressureEntropySph<K> {
         } else {
             0.0
         };
-        let aux = p.hydro_aux[j];
+        let aux = p.sph.hydro_aux[j];
         let (a, b) = match self.h_from {
             SmoothingFrom::Density => (pfac, pfac * aux),
             SmoothingFrom::Pressure => (pfac * aux, 0.0),
@@ -159,7 +159,7 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for PressureEntropySph<K> {
             a,
             b,
             sound_speed: p.sound_speed[j],
-            alpha: p.alpha[j],
+            alpha: p.visc.alpha[j],
             pressure,
         }
     }

@@ -1,8 +1,10 @@
 //! The driver: owns the particles and the step loop.
 
+pub mod checkpoint;
+
 use serde::{Deserialize, Serialize};
 
-use crate::io::params::{Invalid, check};
+use crate::config::{Invalid, check};
 
 /// `[simulation]`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -107,7 +109,7 @@ use crate::io::snapshot::{SnapshotMeta, snapshot_path, write_snapshot};
 use crate::kernel::{Kernel, KernelKind, M4, Quintic, WendlandC2, WendlandC4, WendlandC6};
 use crate::math::Vector;
 use crate::neighbours::{DensitySettings, density_loop, force_loop};
-use crate::particles::Particles;
+use crate::particles::{FieldSet, Particles};
 use crate::time::IntegratorKind;
 use crate::tree::{self, Tree};
 use crate::viscosity::Viscosity;
@@ -120,6 +122,11 @@ pub trait Monitor {
     fn log(&mut self, message: &str);
     /// Called after every step.
     fn step(&mut self, time: f64, t_end: f64, step: u64, dt: f64);
+    /// Asked after every step: true makes the run write a checkpoint and stop (the command
+    /// line answers true after SIGINT or SIGTERM).
+    fn stop_requested(&mut self) -> bool {
+        false
+    }
     /// Called once when the run ends.
     fn finish(&mut self) {}
 }
@@ -140,6 +147,8 @@ pub struct RunSummary {
     pub snapshots: Vec<PathBuf>,
     pub initial: Conserved,
     pub last: Conserved,
+    /// Set when the run stopped on request before t_end: the checkpoint it wrote.
+    pub stopped_at: Option<PathBuf>,
 }
 
 /// The state of a run in `D` dimensions with hydro scheme `S`.
@@ -166,8 +175,7 @@ pub struct Simulation<const D: usize, S: Hydrodynamics<D>> {
     density_weights: Vec<f64>,
     force_acc: Vec<S::ForceAcc>,
     /// Half-step velocity and energy of the leapfrogs (v_n, u_n for DKD), per slot.
-    pub(crate) vel_half: Vec<Vector<D>>,
-    pub(crate) u_half: Vec<f64>,
+    pub(crate) half: crate::time::integrators::HalfStep<D>,
     /// a_n and du/dt_n saved by the RK2 and predictor-corrector predictors.
     pub(crate) acc_start: Vec<Vector<D>>,
     pub(crate) du_start: Vec<f64>,
@@ -178,6 +186,8 @@ pub struct Simulation<const D: usize, S: Hydrodynamics<D>> {
     pub gravity_stats: GravityStats,
     /// Whether the `[relaxation]` phase has run (it runs once).
     relaxed: bool,
+    /// When the next checkpoint is due, and what a restart resumed from.
+    checkpoints: checkpoint::Bookkeeping,
 }
 
 /// Self-gravity with the softening that suits the particles: the hydro kernel for gas,
@@ -187,42 +197,67 @@ pub enum SelfGravity<K: Kernel> {
     Bodies(Gravity<PlummerLaw>),
 }
 
+/// How a run begins: from its initial conditions, or from a checkpoint of an earlier run.
+pub enum Start {
+    Fresh,
+    Resume(Box<crate::io::checkpoint::Checkpoint>),
+}
+
 /// Runs the simulation a parameter set describes: the dimension, kernel and scheme are chosen
 /// here, once, and the rest of the run is monomorphised for them.
 pub fn run(params: Parameters, monitor: &mut dyn Monitor) -> Result<RunSummary> {
+    run_from(params, Start::Fresh, monitor)
+}
+
+/// Continues the interrupted run in `dir` from its newest valid checkpoint (see
+/// `checkpoint::latest`), with its stored parameters and the `overrides` (`--set`; e.g. a later
+/// `simulation.t_end`).
+pub fn restart(dir: &Path, overrides: &[String], monitor: &mut dyn Monitor) -> Result<RunSummary> {
+    let ckpt = checkpoint::latest(dir, monitor)?;
+    let params = checkpoint::parameters(&ckpt, dir, overrides)?;
+    run_from(params, Start::Resume(Box::new(ckpt)), monitor)
+}
+
+fn run_from(params: Parameters, start: Start, monitor: &mut dyn Monitor) -> Result<RunSummary> {
     match params.simulation.dimensions {
-        1 => run_in::<1>(params, monitor),
-        2 => run_in::<2>(params, monitor),
-        3 => run_in::<3>(params, monitor),
+        1 => run_in::<1>(params, start, monitor),
+        2 => run_in::<2>(params, start, monitor),
+        3 => run_in::<3>(params, start, monitor),
         d => unreachable!("validated dimensions, got {d}"),
     }
 }
 
-fn run_in<const D: usize>(params: Parameters, monitor: &mut dyn Monitor) -> Result<RunSummary> {
+fn run_in<const D: usize>(
+    params: Parameters,
+    start: Start,
+    monitor: &mut dyn Monitor,
+) -> Result<RunSummary> {
     match params.hydro.kernel {
-        KernelKind::M4 => run_with::<D, M4>(params, monitor),
-        KernelKind::Quintic => run_with::<D, Quintic>(params, monitor),
-        KernelKind::WendlandC2 => run_with::<D, WendlandC2>(params, monitor),
-        KernelKind::WendlandC4 => run_with::<D, WendlandC4>(params, monitor),
-        KernelKind::WendlandC6 => run_with::<D, WendlandC6>(params, monitor),
+        KernelKind::M4 => run_with::<D, M4>(params, start, monitor),
+        KernelKind::Quintic => run_with::<D, Quintic>(params, start, monitor),
+        KernelKind::WendlandC2 => run_with::<D, WendlandC2>(params, start, monitor),
+        KernelKind::WendlandC4 => run_with::<D, WendlandC4>(params, start, monitor),
+        KernelKind::WendlandC6 => run_with::<D, WendlandC6>(params, start, monitor),
     }
 }
 
 fn run_with<const D: usize, K: Kernel>(
     params: Parameters,
+    start: Start,
     monitor: &mut dyn Monitor,
 ) -> Result<RunSummary> {
     match params.hydro.scheme {
         SchemeKind::GradhSph => {
             let scheme = gradh_scheme::<K>(&params);
-            Simulation::<D, GradhSph<K>>::new(params, scheme)?.run(monitor)
+            Simulation::<D, GradhSph<K>>::start(params, scheme, start)?.run(monitor)
         }
         SchemeKind::PressureEntropySph => {
             let scheme = pressure_entropy_scheme::<K>(&params);
-            Simulation::<D, PressureEntropySph<K>>::new(params, scheme)?.run(monitor)
+            Simulation::<D, PressureEntropySph<K>>::start(params, scheme, start)?.run(monitor)
         }
         SchemeKind::None => {
-            Simulation::<D, Collisionless<K>>::new(params, Collisionless::default())?.run(monitor)
+            Simulation::<D, Collisionless<K>>::start(params, Collisionless::default(), start)?
+                .run(monitor)
         }
     }
 }
@@ -253,6 +288,14 @@ fn io_err(context: String) -> impl FnOnce(std::io::Error) -> Error {
 }
 
 impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
+    /// A new run (`Start::Fresh`, as `new`) or a restarted one (`Start::Resume`, as `resume`).
+    pub fn start(params: Parameters, scheme: S, start: Start) -> Result<Self> {
+        match start {
+            Start::Fresh => Self::new(params, scheme),
+            Start::Resume(ckpt) => Self::resume(params, scheme, &ckpt),
+        }
+    }
+
     /// Builds the initial state, prepares the output folder and evaluates the first forces.
     pub fn new(params: Parameters, scheme: S) -> Result<Self> {
         let parts = crate::ics::generate::<D>(&params)?;
@@ -267,7 +310,35 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             boundary.apply(x, v);
         }
         let alpha = params.viscosity.initial_alpha();
-        parts.alpha.iter_mut().for_each(|a| *a = alpha);
+        parts.visc.alpha.iter_mut().for_each(|a| *a = alpha);
+        if !S::ACTIVE {
+            // Collisionless bodies: h is the softening length (the acceleration timestep
+            // criterion uses it), and there is no density.
+            let eps = params.gravity.softening;
+            parts.h.iter_mut().for_each(|h| *h = eps);
+            parts.u.iter_mut().for_each(|u| *u = 0.0);
+        }
+        let out_dir = prepare_output(&params)?;
+        let log = ConservedLog::create(&out_dir.join("conserved.csv")).map_err(io_err(format!(
+            "cannot create {}",
+            out_dir.join("conserved.csv").display()
+        )))?;
+        let mut sim = Self::assemble(params, scheme, parts, boundary, out_dir, log);
+        sim.rebuild_tree();
+        sim.compute_forces()?;
+        Ok(sim)
+    }
+
+    /// The simulation around a given state, before any force evaluation: the one place the
+    /// driver's fields are set up (a new run and a restart both come through here).
+    fn assemble(
+        params: Parameters,
+        scheme: S,
+        parts: Particles<D>,
+        boundary: Boundary<D>,
+        out_dir: PathBuf,
+        log: ConservedLog,
+    ) -> Self {
         let gravity = params.gravity.enabled.then(|| {
             if S::ACTIVE {
                 SelfGravity::Gas(Gravity::new(params.gravity.clone(), KernelLaw::new()))
@@ -279,25 +350,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                 ))
             }
         });
-        if !S::ACTIVE {
-            // Collisionless bodies: h is the softening length (the acceleration timestep
-            // criterion uses it), and there is no density.
-            let eps = params.gravity.softening;
-            parts.h.iter_mut().for_each(|h| *h = eps);
-            parts.u.iter_mut().for_each(|u| *u = 0.0);
-        }
-        let out_dir = PathBuf::from(&params.output.dir);
-        std::fs::create_dir_all(&out_dir).map_err(io_err(format!(
-            "cannot create output folder {}",
-            out_dir.display()
-        )))?;
-        let resolved = out_dir.join("parameters.toml");
-        write_atomically(&resolved, params.to_toml_string().as_bytes())?;
-        let log = ConservedLog::create(&out_dir.join("conserved.csv")).map_err(io_err(format!(
-            "cannot create {}",
-            out_dir.join("conserved.csv").display()
-        )))?;
-        let mut sim = Self {
+        Self {
             params,
             parts,
             boundary,
@@ -314,18 +367,15 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             density_sums: Vec::new(),
             density_weights: Vec::new(),
             force_acc: Vec::new(),
-            vel_half: Vec::new(),
-            u_half: Vec::new(),
+            half: Default::default(),
             acc_start: Vec::new(),
             du_start: Vec::new(),
             block: Default::default(),
             gravity,
             gravity_stats: GravityStats::default(),
             relaxed: false,
-        };
-        sim.rebuild_tree();
-        sim.compute_forces()?;
-        Ok(sim)
+            checkpoints: checkpoint::Bookkeeping::default(),
+        }
     }
 
     fn density_settings(&self) -> DensitySettings {
@@ -359,11 +409,8 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         self.parts.permute(&perm);
         // Per-slot integrator state that outlives a step follows its particles.
         let n = self.parts.len();
-        if self.vel_half.len() == n {
-            permute_vec(&mut self.vel_half, &perm);
-        }
-        if self.u_half.len() == n {
-            permute_vec(&mut self.u_half, &perm);
+        if self.half.len() == n {
+            self.half.permute(&perm);
         }
         self.block.permute(&perm);
         self.tree = tree;
@@ -453,7 +500,8 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             self.scheme.finish_density(&mut self.parts, i, s);
             // zeta_i / Omega_i with zeta_i = (dh_i/drho_i) sum_j m_j d phi_ij/d h_i and
             // dh/drho = -h / (D rho) (Price & Monaghan 2007, eq. 26).
-            self.parts.zeta[i] = -s.h / (D as f64 * s.rho) * s.dphi_dh / self.parts.omega[i];
+            self.parts.gravity.zeta[i] =
+                -s.h / (D as f64 * s.rho) * s.dphi_dh / self.parts.sph.omega[i];
         }
         self.density_sums = sums;
         let support = self.supports();
@@ -621,9 +669,13 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         // The switches restart too: alpha at its initial value, no divergence history (the
         // relaxation's flow is not the run's).
         let alpha = self.params.viscosity.initial_alpha();
-        self.parts.alpha.iter_mut().for_each(|a| *a = alpha);
-        self.parts.div_v_prev.iter_mut().for_each(|d| *d = f64::NAN);
-        self.parts.div_v_dt.iter_mut().for_each(|d| *d = 0.0);
+        self.parts.visc.alpha.iter_mut().for_each(|a| *a = alpha);
+        self.parts
+            .visc
+            .div_v_prev
+            .iter_mut()
+            .for_each(|d| *d = f64::NAN);
+        self.parts.visc.div_v_dt.iter_mut().for_each(|d| *d = 0.0);
         self.time = 0.0;
         self.step = 0;
         self.relaxed = true;
@@ -654,9 +706,16 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                 r.final_rms_speed
             ));
         }
-        let initial = Conserved::of(&self.parts);
-        self.log_row(0.0)?;
-        self.write_due_snapshot()?;
+        let initial = match self.checkpoints.initial {
+            Some(c) => c,
+            None => {
+                self.log_row(0.0)?;
+                self.write_due_snapshot()?;
+                let c = Conserved::of(&self.parts);
+                self.checkpoints.initial = Some(c);
+                c
+            }
+        };
         let max_steps = self.params.simulation.max_steps;
         let block = self.params.time.block_levels > 1;
         while self.time < t_end && (max_steps == 0 || self.step < max_steps) {
@@ -686,6 +745,9 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                     && self.time >= next_snap * (1.0 - 1e-12)
                 {
                     self.write_due_snapshot()?;
+                }
+                if let Some(path) = self.checkpoint_if_due(monitor)? {
+                    return Ok(self.summary(initial, Some(path)));
                 }
                 continue;
             }
@@ -717,6 +779,9 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             if !landing_on_end && !snap_is_end && self.time >= next_snap * (1.0 - 1e-12) {
                 self.write_due_snapshot()?;
             }
+            if let Some(path) = self.checkpoint_if_due(monitor)? {
+                return Ok(self.summary(initial, Some(path)));
+            }
         }
         // The final state is always written (once: with t_end = 0 it is the t = 0 snapshot).
         if self.last_snapshot_step != Some(self.step) {
@@ -726,13 +791,18 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             .flush()
             .map_err(io_err("cannot write conserved.csv".into()))?;
         monitor.finish();
-        Ok(RunSummary {
+        Ok(self.summary(initial, None))
+    }
+
+    fn summary(&self, initial: Conserved, stopped_at: Option<PathBuf>) -> RunSummary {
+        RunSummary {
             steps: self.step,
             time: self.time,
             snapshots: self.snapshots.clone(),
             initial,
             last: Conserved::of(&self.parts),
-        })
+            stopped_at,
+        }
     }
 
     fn log_row(&mut self, dt: f64) -> Result<()> {
@@ -792,12 +862,6 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     }
 }
 
-/// Re-orders `v` so that slot `k` holds old slot `perm[k]`.
-pub(crate) fn permute_vec<T: Copy>(v: &mut Vec<T>, perm: &[usize]) {
-    let new: Vec<T> = perm.iter().map(|&k| v[k]).collect();
-    *v = new;
-}
-
 fn bounding_box<const D: usize>(
     p: &Particles<D>,
 ) -> (crate::math::Vector<D>, crate::math::Vector<D>) {
@@ -808,6 +872,18 @@ fn bounding_box<const D: usize>(
         hi = hi.max(x);
     }
     (lo, hi)
+}
+
+/// Creates the output folder and writes the resolved parameters into it.
+fn prepare_output(params: &Parameters) -> Result<PathBuf> {
+    let out_dir = PathBuf::from(&params.output.dir);
+    std::fs::create_dir_all(&out_dir).map_err(io_err(format!(
+        "cannot create output folder {}",
+        out_dir.display()
+    )))?;
+    let resolved = out_dir.join("parameters.toml");
+    write_atomically(&resolved, params.to_toml_string().as_bytes())?;
+    Ok(out_dir)
 }
 
 /// Writes `bytes` to `path` through a temporary file and a rename, so readers never see a
