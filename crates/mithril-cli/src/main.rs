@@ -5,6 +5,8 @@ mod validate;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use anyhow::{Context, Result};
@@ -29,7 +31,12 @@ enum Command {
     /// Run a simulation from a parameter file.
     Run {
         /// Parameter file (TOML).
-        params: PathBuf,
+        #[arg(required_unless_present = "restart", conflicts_with = "restart")]
+        params: Option<PathBuf>,
+        /// Continue the interrupted run whose output folder is DIR from its newest valid
+        /// checkpoint (with its stored parameters; --set may change e.g. simulation.t_end).
+        #[arg(long, value_name = "DIR")]
+        restart: Option<PathBuf>,
         /// Override a parameter: --set key.path=value (TOML value syntax; bare words are strings).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
@@ -94,6 +101,8 @@ enum Command {
 struct Progress {
     bar: ProgressBar,
     quiet: bool,
+    /// Set by SIGINT or SIGTERM.
+    stop: Arc<AtomicBool>,
 }
 
 const TICKS: u64 = 10_000;
@@ -115,7 +124,20 @@ impl Progress {
             bar.enable_steady_tick(Duration::from_millis(500));
             bar
         };
-        Self { bar, quiet }
+        Self {
+            bar,
+            quiet,
+            stop: Arc::new(AtomicBool::new(false)),
+        }
+    }
+
+    /// SIGINT and SIGTERM from now on ask the run to stop at the end of its step.
+    fn stop_on_signals(self) -> Result<Self> {
+        for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+            signal_hook::flag::register(signal, Arc::clone(&self.stop))
+                .context("cannot install the signal handlers")?;
+        }
+        Ok(self)
     }
 }
 
@@ -142,14 +164,21 @@ impl Monitor for Progress {
             .set_message(format!("t = {time:.4e} step {step} dt = {dt:.3e}"));
     }
 
+    fn stop_requested(&mut self) -> bool {
+        self.stop.load(Ordering::Relaxed)
+    }
+
     fn finish(&mut self) {
         self.bar.finish_and_clear();
     }
 }
 
+/// Exit status of a run stopped by a signal after writing its checkpoint.
+const EXIT_STOPPED: u8 = 3;
+
 fn main() -> ExitCode {
     match execute(Cli::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE
@@ -167,7 +196,7 @@ fn set_threads(threads: Option<usize>) -> Result<()> {
     Ok(())
 }
 
-fn execute(cli: Cli) -> Result<()> {
+fn execute(cli: Cli) -> Result<ExitCode> {
     match cli.command {
         Command::Bench {
             sizes,
@@ -189,14 +218,33 @@ fn execute(cli: Cli) -> Result<()> {
         }
         Command::Run {
             params,
+            restart,
             set,
             threads,
             quiet,
         } => {
             set_threads(threads)?;
-            let p = Parameters::load(&params, &set)?;
-            let mut progress = Progress::new(quiet);
-            let summary = simulation::run(p, &mut progress)?;
+            let mut progress = Progress::new(quiet).stop_on_signals()?;
+            let summary = match (&params, &restart) {
+                (_, Some(dir)) => simulation::restart(dir, &set, &mut progress)?,
+                (Some(params), None) => {
+                    simulation::run(Parameters::load(params, &set)?, &mut progress)?
+                }
+                (None, None) => anyhow::bail!("give a parameter file or --restart DIR"),
+            };
+            if let Some(ckpt) = &summary.stopped_at {
+                progress.finish();
+                let dir = ckpt.parent().unwrap_or(std::path::Path::new("."));
+                eprintln!(
+                    "mithril: stopped on a signal at t = {:.6e}, step {}; state saved in {}\n\
+                     mithril: continue with: mithril run --restart {}",
+                    summary.time,
+                    summary.steps,
+                    ckpt.display(),
+                    dir.display()
+                );
+                return Ok(ExitCode::from(EXIT_STOPPED));
+            }
             if !quiet {
                 let e0 = summary.initial.total_energy();
                 let e1 = summary.last.total_energy();
@@ -234,5 +282,5 @@ fn execute(cli: Cli) -> Result<()> {
             print!("{}", p.to_toml_string());
         }
     }
-    Ok(())
+    Ok(ExitCode::SUCCESS)
 }

@@ -59,10 +59,11 @@ impl ConservedLog {
         Ok(Self { out })
     }
 
+    /// Appends one row. The row goes to the buffer in one piece, so the file only ever holds
+    /// whole rows: a run killed between flushes leaves no torn last line.
     pub fn row(&mut self, time: f64, step: u64, dt: f64, c: &Conserved) -> std::io::Result<()> {
-        writeln!(
-            self.out,
-            "{time:.16e},{step},{dt:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e}",
+        let line = format!(
+            "{time:.16e},{step},{dt:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e}\n",
             c.kinetic,
             c.thermal,
             c.potential,
@@ -73,7 +74,8 @@ impl ConservedLog {
             c.angular_momentum[0],
             c.angular_momentum[1],
             c.angular_momentum[2],
-        )
+        );
+        self.out.write_all(line.as_bytes())
     }
 
     pub fn flush(&mut self) -> std::io::Result<()> {

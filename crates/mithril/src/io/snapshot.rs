@@ -921,6 +921,33 @@ impl GasReader<'_> {
     }
 }
 
+/// A snapshot's time (as bits) and each of its fields, by name, as raw bits.
+pub type FieldBits = (u64, Vec<(&'static str, Vec<u64>)>);
+
+/// A snapshot's time and every registry field it holds, as raw bits: for exact comparisons
+/// (a restarted run against an uninterrupted one) that ignore the file's own metadata.
+pub fn field_bits<const D: usize>(path: &Path) -> Result<FieldBits, SnapshotError> {
+    let (p, meta) = read_snapshot::<D>(path)?;
+    let mut out = Vec::new();
+    p.columns(&mut |spec, column| {
+        if spec.snapshot.is_none() {
+            return;
+        }
+        let bits: Vec<u64> = match column {
+            Column::F64(v) => v.iter().map(|x| x.to_bits()).collect(),
+            Column::U64(v) => v.to_vec(),
+            Column::U8(v) => v.iter().map(|&x| x as u64).collect(),
+            Column::Bool(v) => v.iter().map(|&x| x as u64).collect(),
+            Column::Vector(v) => v
+                .iter()
+                .flat_map(|x| x.0.iter().map(|c| c.to_bits()))
+                .collect(),
+        };
+        out.push((spec.name, bits));
+    });
+    Ok((meta.time.to_bits(), out))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

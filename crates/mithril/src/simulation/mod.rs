@@ -215,6 +215,12 @@ pub fn run(params: Parameters, monitor: &mut dyn Monitor) -> Result<RunSummary> 
 pub fn restart(dir: &Path, overrides: &[String], monitor: &mut dyn Monitor) -> Result<RunSummary> {
     let ckpt = checkpoint::latest(dir, monitor)?;
     let params = checkpoint::parameters(&ckpt, dir, overrides)?;
+    monitor.log(&format!(
+        "resuming from {} at t = {:.16e}, step {}",
+        ckpt.path().display(),
+        ckpt.f64("time")?,
+        ckpt.u64("step")?
+    ));
     run_from(params, Start::Resume(Box::new(ckpt)), monitor)
 }
 

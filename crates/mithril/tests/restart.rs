@@ -1,0 +1,225 @@
+//! Checkpoints and exact restart: a run stopped at an arbitrary step (as SIGTERM from a batch
+//! scheduler stops it) and continued from its checkpoint writes snapshots and a
+//! `conserved.csv` identical bit for bit to those of the run that was never interrupted.
+
+use std::path::{Path, PathBuf};
+
+use mithril::io::params::Parameters;
+use mithril::io::snapshot::{FieldBits, field_bits};
+use mithril::simulation::{self, Monitor, Silent};
+
+/// Asks the run to stop after step `at` (what the command line does on SIGINT/SIGTERM).
+struct StopAfter {
+    at: u64,
+    last: u64,
+}
+
+impl Monitor for StopAfter {
+    fn log(&mut self, _: &str) {}
+    fn step(&mut self, _: f64, _: f64, step: u64, _: f64) {
+        self.last = step;
+    }
+    fn stop_requested(&mut self) -> bool {
+        self.last == self.at
+    }
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mithril-restart-{name}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn params(text: &str, dir: &Path, sets: &[&str]) -> Parameters {
+    let mut all: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    all.push(format!(
+        "output.dir={}",
+        toml::Value::String(dir.display().to_string())
+    ));
+    Parameters::from_toml_str(text, "test", &all).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn snapshot_bits<const D: usize>(path: &Path) -> FieldBits {
+    field_bits::<D>(path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Runs `text` to the end once without interruption and once stopped after step `stop` and
+/// restarted; asserts the two leave identical snapshots and logs.
+fn assert_restart_is_exact<const D: usize>(name: &str, text: &str, sets: &[&str], stop: u64) {
+    let whole_dir = out_dir(&format!("{name}-whole"));
+    let cut_dir = out_dir(&format!("{name}-cut"));
+    let whole = simulation::run(params(text, &whole_dir, sets), &mut Silent).unwrap();
+    assert!(
+        whole.steps > stop + 2,
+        "{name}: the run takes only {} steps; stop at {stop} is not mid-run",
+        whole.steps
+    );
+
+    let mut monitor = StopAfter { at: stop, last: 0 };
+    let first = simulation::run(params(text, &cut_dir, sets), &mut monitor).unwrap();
+    let ckpt = first.stopped_at.expect("the run stopped on request");
+    assert_eq!(first.steps, stop);
+    assert!(ckpt.is_file());
+    let rest = simulation::restart(&cut_dir, &[], &mut Silent).unwrap();
+    assert!(rest.stopped_at.is_none());
+    assert_eq!(rest.steps, whole.steps, "{name}: step counts differ");
+
+    let log_whole = std::fs::read(whole_dir.join("conserved.csv")).unwrap();
+    let log_cut = std::fs::read(cut_dir.join("conserved.csv")).unwrap();
+    assert_eq!(
+        log_whole.len() as u64,
+        log_cut.len() as u64,
+        "{name}: conserved.csv lengths differ"
+    );
+    assert!(log_whole == log_cut, "{name}: conserved.csv differs");
+
+    assert_eq!(whole.snapshots.len(), rest.snapshots.len());
+    for (a, b) in whole.snapshots.iter().zip(&rest.snapshots) {
+        let (ta, fa) = snapshot_bits::<D>(a);
+        let (tb, fb) = snapshot_bits::<D>(b);
+        assert_eq!(ta, tb, "{name}: {} time differs", b.display());
+        assert_eq!(fa.len(), fb.len());
+        for ((na, va), (_, vb)) in fa.iter().zip(&fb) {
+            assert!(va == vb, "{name}: {} field {na} differs", b.display());
+        }
+    }
+    eprintln!(
+        "{name}: {} steps, stopped after {stop}, {} snapshots identical, conserved.csv identical ({} bytes)",
+        whole.steps,
+        whole.snapshots.len(),
+        log_whole.len()
+    );
+}
+
+const SOD: &str = include_str!("../../../examples/sod_1d.toml");
+
+#[test]
+fn sod_global_timestep_gradh() {
+    assert_restart_is_exact::<1>("sod", SOD, &["simulation.t_end=0.1"], 37);
+}
+
+#[test]
+fn sod_cullen_dehnen_switch() {
+    assert_restart_is_exact::<1>(
+        "sod-cd",
+        SOD,
+        &[
+            "simulation.t_end=0.1",
+            "viscosity.switch=\"cullen_dehnen\"",
+            "viscosity.alpha_min=0.0",
+        ],
+        41,
+    );
+}
+
+#[test]
+fn sod_rk2_and_tree_kept_between_rebuilds() {
+    // rebuild_every = 3 and a stop at a step that is not a rebuild: the restart must use the
+    // tree the interrupted run was using, not a fresh one.
+    assert_restart_is_exact::<1>(
+        "sod-rk2",
+        SOD,
+        &[
+            "simulation.t_end=0.1",
+            "time.integrator=\"rk2\"",
+            "tree.rebuild_every=3",
+        ],
+        29,
+    );
+}
+
+const SEDOV_2D: &str = r#"
+[simulation]
+dimensions = 2
+t_end = 0.02
+[output]
+snapshot_dt = 0.01
+[eos]
+gamma = 1.6666666666666667
+[time]
+block_levels = 8
+limiter = true
+[boundary]
+box_min = [-0.5, -0.5]
+box_max = [0.5, 0.5]
+x = "periodic"
+y = "periodic"
+[ics]
+kind = "sedov"
+energy = 1.0
+density = 1.0
+resolution = 32
+"#;
+
+#[test]
+fn sedov_2d_block_timesteps_with_limiter() {
+    // Stopped mid-cycle: some particles are half-way through their steps.
+    assert_restart_is_exact::<2>("sedov-block", SEDOV_2D, &[], 23);
+}
+
+const PLUMMER: &str = include_str!("../../../examples/plummer.toml");
+
+#[test]
+fn plummer_self_gravity() {
+    assert_restart_is_exact::<3>(
+        "plummer",
+        PLUMMER,
+        &[
+            "ics.particles=500",
+            "simulation.t_end=0.5",
+            "output.snapshot_dt=0.25",
+        ],
+        7,
+    );
+}
+
+/// A damaged newest checkpoint is detected by its checksum and the one before it is used; the
+/// run still ends identical to the uninterrupted one.
+#[test]
+fn damaged_checkpoint_falls_back_to_the_previous_one() {
+    let sets = ["simulation.t_end=0.1", "output.checkpoint_dt=0.02"];
+    let whole_dir = out_dir("fallback-whole");
+    let cut_dir = out_dir("fallback-cut");
+    let whole = simulation::run(params(SOD, &whole_dir, &sets), &mut Silent).unwrap();
+    let mut monitor = StopAfter { at: 150, last: 0 };
+    let first = simulation::run(params(SOD, &cut_dir, &sets), &mut monitor).unwrap();
+    let newest = first.stopped_at.unwrap();
+    eprintln!("stopped at t = {} of {} steps", first.time, whole.steps);
+    let mut names: Vec<String> = std::fs::read_dir(&cut_dir)
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.ends_with(".ckpt"))
+        .collect();
+    names.sort();
+    assert_eq!(
+        names.len(),
+        2,
+        "the two newest checkpoints are kept: {names:?}"
+    );
+    // Truncate the newest, as a kill during a copy would.
+    let bytes = std::fs::read(&newest).unwrap();
+    std::fs::write(&newest, &bytes[..bytes.len() / 2]).unwrap();
+    struct Log(Vec<String>);
+    impl Monitor for Log {
+        fn log(&mut self, m: &str) {
+            self.0.push(m.to_string());
+        }
+        fn step(&mut self, _: f64, _: f64, _: u64, _: f64) {}
+    }
+    let mut log = Log(Vec::new());
+    let rest = simulation::restart(&cut_dir, &[], &mut log).unwrap();
+    assert!(
+        log.0.iter().any(|m| m.contains("checksum")),
+        "the damaged checkpoint is reported: {:?}",
+        log.0
+    );
+    assert_eq!(rest.steps, whole.steps);
+    assert!(
+        std::fs::read(whole_dir.join("conserved.csv")).unwrap()
+            == std::fs::read(cut_dir.join("conserved.csv")).unwrap()
+    );
+    let (ta, fa) = snapshot_bits::<1>(whole.snapshots.last().unwrap());
+    let (tb, fb) = snapshot_bits::<1>(rest.snapshots.last().unwrap());
+    assert_eq!(ta, tb);
+    assert!(fa == fb);
+}
