@@ -16,6 +16,7 @@ use std::time::Instant;
 
 use anyhow::Result;
 use mithril::boundary::Boundary;
+use mithril::config::Validated;
 use mithril::gravity::solver::{Gravity, PlummerLaw};
 use mithril::gravity::{Mac, Method, Order};
 use mithril::io::params::Parameters;
@@ -38,7 +39,7 @@ pub fn cpu_seconds() -> Option<f64> {
 }
 
 /// A 3D Sedov blast at `n`^3 particles, as in `examples/sedov_3d.toml`.
-fn sedov_params(n: usize, out: &str) -> Result<Parameters> {
+fn sedov_params(n: usize, out: &str, sets: &[String]) -> Result<Validated<Parameters>> {
     let text = format!(
         r#"
 [simulation]
@@ -60,7 +61,7 @@ kind = "sedov"
 resolution = {n}
 "#
     );
-    Ok(Parameters::from_toml_str(&text, "bench", &[])?)
+    Ok(Parameters::from_toml_str(&text, "bench", sets)?)
 }
 
 /// Runs the benchmark cases and prints one line per case.
@@ -71,7 +72,7 @@ pub fn run(sizes: &[usize], steps: u64) -> Result<()> {
     );
     for &n in sizes {
         let dir = std::env::temp_dir().join(format!("mithril-bench-sedov-{n}"));
-        let params = sedov_params(n, &dir.display().to_string())?;
+        let params = sedov_params(n, &dir.display().to_string(), &[])?;
         let scheme = gradh_scheme::<M4>(&params);
         let mut sim = Simulation::<3, _>::new(params, scheme)?;
         let start_updates = sim.updates;
@@ -110,8 +111,8 @@ const BLOCK_LEVELS: u32 = 8;
 fn run_block(n: usize, cycles: u64) -> Result<()> {
     let threads = rayon::current_num_threads();
     let dir = std::env::temp_dir().join(format!("mithril-bench-sedov-block-{n}"));
-    let mut params = sedov_params(n, &dir.display().to_string())?;
-    params.time.block_levels = BLOCK_LEVELS;
+    let levels = format!("time.block_levels={BLOCK_LEVELS}");
+    let params = sedov_params(n, &dir.display().to_string(), &[levels])?;
     let scheme = gradh_scheme::<M4>(&params);
     let mut sim = Simulation::<3, _>::new(params, scheme)?;
     let start_updates = sim.updates;
@@ -143,7 +144,7 @@ fn run_block(n: usize, cycles: u64) -> Result<()> {
 }
 
 /// A Plummer sphere of `n` collisionless particles (scale radius 1, truncated at 10).
-fn plummer_params(n: usize) -> Result<Parameters> {
+fn plummer_params(n: usize) -> Result<Validated<Parameters>> {
     let text = format!(
         r#"
 [simulation]

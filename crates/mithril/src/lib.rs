@@ -20,6 +20,7 @@ pub mod ics;
 pub mod io;
 pub mod kernel;
 pub mod math;
+pub mod module;
 pub mod neighbours;
 pub mod particles;
 pub mod simulation;

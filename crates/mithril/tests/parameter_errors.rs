@@ -260,7 +260,7 @@ fn overrides_take_toml_values_and_bare_strings() {
     assert_eq!(p.output.dir, "out/x");
     assert_eq!(p.eos.gamma, 1.6);
     assert_eq!(p.boundary.x, mithril::boundary::BoundaryKind::Periodic);
-    match p.ics {
+    match &p.ics {
         mithril::ics::Params::ShockTube(st) => assert_eq!(st.left.velocity, vec![0.5]),
         other => panic!("wrong ics {other:?}"),
     }

@@ -4,6 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
+use mithril::config::Validated;
 use mithril::io::params::Parameters;
 use mithril::io::snapshot::{FieldBits, field_bits};
 use mithril::simulation::{self, Monitor, Silent};
@@ -30,7 +31,7 @@ fn out_dir(name: &str) -> PathBuf {
     dir
 }
 
-fn params(text: &str, dir: &Path, sets: &[&str]) -> Parameters {
+fn params(text: &str, dir: &Path, sets: &[&str]) -> Validated<Parameters> {
     let mut all: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     all.push(format!(
         "output.dir={}",

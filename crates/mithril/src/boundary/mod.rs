@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{Invalid, check};
+use crate::config::{Invalid, Section, check};
 use crate::math::Vector;
 
 /// `[boundary]`.
@@ -39,7 +39,27 @@ impl Params {
         [self.x, self.y, self.z]
     }
 
-    pub fn validate(&self, dim: usize) -> Result<(), Invalid> {
+    /// The runtime box for `D` dimensions (after validation).
+    pub fn build<const D: usize>(&self) -> Boundary<D> {
+        let kinds = self.kinds();
+        let mut b = Boundary {
+            lo: Vector::splat(f64::NEG_INFINITY),
+            hi: Vector::splat(f64::INFINITY),
+            kind: [BoundaryKind::Open; D],
+        };
+        b.kind.copy_from_slice(&kinds[..D]);
+        if let (Some(lo), Some(hi)) = (&self.box_min, &self.box_max) {
+            b.lo = Vector::from_slice(lo);
+            b.hi = Vector::from_slice(hi);
+        }
+        b
+    }
+}
+
+impl Section for Params {
+    const NAME: &'static str = "boundary";
+
+    fn validate(&self, dim: usize) -> Result<(), Invalid> {
         for (key, corner) in [
             ("boundary.box_min", &self.box_min),
             ("boundary.box_max", &self.box_max),
@@ -95,22 +115,6 @@ impl Params {
             }
         }
         Ok(())
-    }
-
-    /// The runtime box for `D` dimensions (after validation).
-    pub fn build<const D: usize>(&self) -> Boundary<D> {
-        let kinds = self.kinds();
-        let mut b = Boundary {
-            lo: Vector::splat(f64::NEG_INFINITY),
-            hi: Vector::splat(f64::INFINITY),
-            kind: [BoundaryKind::Open; D],
-        };
-        b.kind.copy_from_slice(&kinds[..D]);
-        if let (Some(lo), Some(hi)) = (&self.box_min, &self.box_max) {
-            b.lo = Vector::from_slice(lo);
-            b.hi = Vector::from_slice(hi);
-        }
-        b
     }
 }
 

@@ -65,19 +65,20 @@ pub fn check(ok: bool, key: &str, message: impl FnOnce() -> String) -> Result<()
 pub trait Section {
     /// The section's name in the parameter file.
     const NAME: &'static str;
-    /// Range and consistency checks within the section; errors carry the full key path.
-    fn validate(&self) -> Result<(), Invalid>;
+    /// Range and consistency checks within the section, for a run in `dimensions`
+    /// dimensions; errors carry the full key path.
+    fn validate(&self, dimensions: usize) -> Result<(), Invalid>;
 }
 
-/// A value that has passed its checks. Only the owner of the checks makes one (`Validated::new`
-/// is called by the code that ran them), so a function that takes `Validated<T>` can rely on
-/// them without re-checking or panicking.
+/// A value that has passed its checks. Only this crate makes one, in the code that ran the
+/// checks (`io::params::Parameters::validated`), so a function that takes `Validated<T>` can
+/// rely on them without re-checking or panicking.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Validated<T>(T);
 
 impl<T> Validated<T> {
     /// Wraps `value`, which the caller has just validated.
-    pub fn assume_checked(value: T) -> Self {
+    pub(crate) fn new(value: T) -> Self {
         Self(value)
     }
 

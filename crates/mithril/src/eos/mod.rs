@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{Invalid, check};
+use crate::config::{Invalid, Section, check};
 
 /// `[eos]`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -35,7 +35,21 @@ impl Default for Params {
 }
 
 impl Params {
-    pub fn validate(&self) -> Result<(), Invalid> {
+    pub fn build(&self) -> Eos {
+        match self.kind {
+            EosKind::Adiabatic => Eos::Adiabatic { gamma: self.gamma },
+            EosKind::Isothermal => Eos::Isothermal {
+                sound_speed: self.sound_speed,
+                gamma: self.gamma,
+            },
+        }
+    }
+}
+
+impl Section for Params {
+    const NAME: &'static str = "eos";
+
+    fn validate(&self, _dimensions: usize) -> Result<(), Invalid> {
         check(
             self.gamma > 1.0 && self.gamma.is_finite(),
             "eos.gamma",
@@ -51,16 +65,6 @@ impl Params {
             "eos.sound_speed",
             || format!("must be positive, got {}", self.sound_speed),
         )
-    }
-
-    pub fn build(&self) -> Eos {
-        match self.kind {
-            EosKind::Adiabatic => Eos::Adiabatic { gamma: self.gamma },
-            EosKind::Isothermal => Eos::Isothermal {
-                sound_speed: self.sound_speed,
-                gamma: self.gamma,
-            },
-        }
     }
 }
 

@@ -8,13 +8,14 @@
 
 pub mod ewald;
 pub mod mac;
+pub mod module;
 pub mod multipole;
 pub mod softening;
 pub mod solver;
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{Invalid, check};
+use crate::config::{Invalid, Section, check};
 use crate::particles::Units;
 
 crate::field_set! {
@@ -78,7 +79,41 @@ impl Default for Params {
 }
 
 impl Params {
-    pub fn validate(&self, dimensions: usize) -> Result<(), Invalid> {
+    /// What self-gravity needs of the boundaries: Ewald summation in a periodic cube (all
+    /// three axes), and no mirror walls.
+    pub fn validate_with(&self, boundary: &crate::boundary::Params) -> Result<(), Invalid> {
+        use crate::boundary::BoundaryKind;
+        if !self.enabled {
+            return Ok(());
+        }
+        let kinds = boundary.kinds();
+        let periodic = kinds
+            .iter()
+            .filter(|k| **k == BoundaryKind::Periodic)
+            .count();
+        if periodic > 0 {
+            check(periodic == 3, "boundary", || {
+                "periodic self-gravity (Ewald summation) needs x, y and z all periodic".into()
+            })?;
+            if let (Some(lo), Some(hi)) = (boundary.box_min.as_ref(), boundary.box_max.as_ref()) {
+                let l: Vec<f64> = (0..3).map(|k| hi[k] - lo[k]).collect();
+                check(
+                    (l[1] - l[0]).abs() <= 1e-12 * l[0] && (l[2] - l[0]).abs() <= 1e-12 * l[0],
+                    "boundary.box_max",
+                    || format!("periodic self-gravity needs a cubic box, got sides {l:?}"),
+                )?;
+            }
+        }
+        check(!kinds.contains(&BoundaryKind::Mirror), "boundary", || {
+            "self-gravity with mirror walls is not supported".into()
+        })
+    }
+}
+
+impl Section for Params {
+    const NAME: &'static str = "gravity";
+
+    fn validate(&self, dimensions: usize) -> Result<(), Invalid> {
         if !self.enabled {
             return Ok(());
         }

@@ -94,6 +94,12 @@ impl KernelGravity {
         }
     }
 
+    /// d phi / d h (per unit mass and G, times h^2) as a function of q = r / h, zero beyond the
+    /// support: what the density pass sums for the grad-h softening correction.
+    pub fn dphi_dh_function(&self) -> crate::module::SampledFunction {
+        crate::module::SampledFunction::new(self.support, self.dphi_dh.clone())
+    }
+
     /// Support radius in units of h.
     pub fn support(&self) -> f64 {
         self.support

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{Invalid, check};
+use crate::config::{Invalid, Section, check};
 use crate::kernel::KernelKind;
 
 crate::field_set! {
@@ -76,7 +76,34 @@ impl Default for Params {
 }
 
 impl Params {
-    pub fn validate(&self) -> Result<(), Invalid> {
+    /// The schemes' demands on other sections: collisionless particles need gravity, and
+    /// pressure-energy SPH smooths u and so needs an ideal gas.
+    pub fn validate_with(
+        &self,
+        eos: &crate::eos::Params,
+        gravity: &crate::gravity::Params,
+    ) -> Result<(), Invalid> {
+        check(
+            self.scheme != SchemeKind::None || gravity.enabled,
+            "hydro.scheme",
+            || "\"none\" (collisionless particles) needs gravity.enabled = true".into(),
+        )?;
+        check(
+            self.scheme != SchemeKind::PressureEntropySph
+                || eos.kind == crate::eos::EosKind::Adiabatic,
+            "hydro.scheme",
+            || {
+                "\"pressure_entropy_sph\" smooths the energy density and needs eos.kind = \"adiabatic\""
+                    .into()
+            },
+        )
+    }
+}
+
+impl Section for Params {
+    const NAME: &'static str = "hydro";
+
+    fn validate(&self, _dimensions: usize) -> Result<(), Invalid> {
         check(self.eta > 0.0 && self.eta.is_finite(), "hydro.eta", || {
             format!("must be positive, got {}", self.eta)
         })?;
@@ -138,9 +165,9 @@ pub struct DensitySums<const D: usize> {
     pub div_v_sum: f64,
     /// Number of neighbours within the support (self included).
     pub neighbours: u32,
-    /// sum_j m_j d phi(r_ij, h_i)/d h_i of the softened potential per unit G (self included),
-    /// when gravity asks for it; zero otherwise.
-    pub dphi_dh: f64,
+    /// sum_j m_j f(r_ij / h_i) (self included) of the function a physics module subscribes to
+    /// the density pass (`module::PhysicsModule::density_sum`); zero if none does.
+    pub module_sum: f64,
     /// The velocity-gradient sums, filled only when the scheme asks for them
     /// (`Hydrodynamics::velocity_gradient`, else zero):
     /// `dv[a][b]` = sum_j m_j (v_j - v_i)^a (grad_i W(r_ij, h_i))^b.

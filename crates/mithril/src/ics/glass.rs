@@ -24,7 +24,7 @@ use std::sync::{Arc, Mutex, OnceLock};
 use serde::{Deserialize, Serialize};
 
 use crate::boundary::{self, BoundaryKind};
-use crate::config::{Invalid, check};
+use crate::config::{Invalid, Section, check};
 use crate::eos::Eos;
 use crate::hydro::gradh_sph::GradhSph;
 use crate::hydro::{DensitySums, Hydrodynamics};
@@ -61,8 +61,10 @@ impl Default for Params {
     }
 }
 
-impl Params {
-    pub fn validate(&self) -> Result<(), Invalid> {
+impl Section for Params {
+    const NAME: &'static str = "glass";
+
+    fn validate(&self, _dimensions: usize) -> Result<(), Invalid> {
         check((4..=128).contains(&self.tile), "glass.tile", || {
             format!("must lie in 4..=128, got {}", self.tile)
         })?;
@@ -428,8 +430,7 @@ mod tests {
         assert_eq!(a.pos, b.pos);
         // A tile of the wrong size in the file is an error naming glass.file.
         cache().lock().unwrap().clear();
-        let wrong = params.clone();
-        let mut wrong = wrong;
+        let mut wrong = params.clone().into_inner();
         wrong.glass.tile = 8;
         let err = crate::ics::generate::<2>(&wrong).unwrap_err().to_string();
         assert!(err.contains("glass.file"), "{err}");

@@ -7,7 +7,7 @@ pub mod snapshot;
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{Invalid, check};
+use crate::config::{Invalid, Section, check};
 
 /// `[output]`: where and how often the run writes.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -37,8 +37,10 @@ impl Default for OutputParams {
     }
 }
 
-impl OutputParams {
-    pub fn validate(&self) -> Result<(), Invalid> {
+impl Section for OutputParams {
+    const NAME: &'static str = "output";
+
+    fn validate(&self, _dimensions: usize) -> Result<(), Invalid> {
         check(!self.dir.trim().is_empty(), "output.dir", || {
             "must not be empty".into()
         })?;

@@ -12,7 +12,7 @@ use serde::Serialize;
 use toml::de::DeTable;
 
 use crate::boundary;
-use crate::config::{Decoder, Invalid, ParamError, check, suggestion};
+use crate::config::{Decoder, Invalid, ParamError, Section, Validated, suggestion};
 use crate::eos;
 use crate::gravity;
 use crate::hydro;
@@ -60,7 +60,7 @@ const SECTIONS: &[&str] = &[
 
 impl Parameters {
     /// Reads, overrides, types and validates a parameter file.
-    pub fn load(path: &Path, overrides: &[String]) -> Result<Self, ParamError> {
+    pub fn load(path: &Path, overrides: &[String]) -> Result<Validated<Self>, ParamError> {
         let text = std::fs::read_to_string(path).map_err(|e| ParamError {
             location: path.display().to_string(),
             key: String::new(),
@@ -74,7 +74,7 @@ impl Parameters {
         text: &str,
         origin: &str,
         overrides: &[String],
-    ) -> Result<Self, ParamError> {
+    ) -> Result<Validated<Self>, ParamError> {
         let mut decoder = Decoder::new(text, origin);
         let mut doc: DeTable<'_> = decoder.parse_document()?;
         for o in overrides {
@@ -109,71 +109,36 @@ impl Parameters {
             }
         }
         params
-            .validate()
-            .map_err(|inv| decoder.error_at_key(&doc, inv.key, inv.message))?;
-        Ok(params)
+            .validated()
+            .map_err(|inv| decoder.error_at_key(&doc, inv.key, inv.message))
     }
 
-    /// Every range and consistency check, section by section and across sections.
+    /// Every range and consistency check: each section's own (`Section::validate`), then the
+    /// rules across sections, each kept by the module that owns it.
     pub fn validate(&self) -> Result<(), Invalid> {
         let d = self.simulation.dimensions;
-        self.simulation.validate()?;
-        self.relaxation.validate()?;
-        self.output.validate()?;
-        self.hydro.validate()?;
-        self.eos.validate()?;
-        self.viscosity.validate()?;
-        self.conductivity.validate()?;
-        self.time.validate()?;
-        self.tree.validate()?;
+        self.simulation.validate(d)?;
+        self.relaxation.validate(d)?;
+        self.output.validate(d)?;
+        self.hydro.validate(d)?;
+        self.eos.validate(d)?;
+        self.viscosity.validate(d)?;
+        self.conductivity.validate(d)?;
+        self.time.validate(d)?;
+        self.tree.validate(d)?;
         self.gravity.validate(d)?;
-        check(
-            self.hydro.scheme != hydro::SchemeKind::None || self.gravity.enabled,
-            "hydro.scheme",
-            || "\"none\" (collisionless particles) needs gravity.enabled = true".into(),
-        )?;
-        check(
-            self.hydro.scheme != hydro::SchemeKind::PressureEntropySph
-                || self.eos.kind == crate::eos::EosKind::Adiabatic,
-            "hydro.scheme",
-            || {
-                "\"pressure_entropy_sph\" smooths the energy density and needs eos.kind = \"adiabatic\""
-                    .into()
-            },
-        )?;
+        self.hydro.validate_with(&self.eos, &self.gravity)?;
         self.boundary.validate(d)?;
-        if self.gravity.enabled {
-            let kinds = self.boundary.kinds();
-            let periodic = kinds
-                .iter()
-                .filter(|k| **k == boundary::BoundaryKind::Periodic)
-                .count();
-            if periodic > 0 {
-                check(periodic == 3, "boundary", || {
-                    "periodic self-gravity (Ewald summation) needs x, y and z all periodic".into()
-                })?;
-                let (lo, hi) = (
-                    self.boundary.box_min.as_ref(),
-                    self.boundary.box_max.as_ref(),
-                );
-                if let (Some(lo), Some(hi)) = (lo, hi) {
-                    let l: Vec<f64> = (0..3).map(|k| hi[k] - lo[k]).collect();
-                    check(
-                        (l[1] - l[0]).abs() <= 1e-12 * l[0] && (l[2] - l[0]).abs() <= 1e-12 * l[0],
-                        "boundary.box_max",
-                        || format!("periodic self-gravity needs a cubic box, got sides {l:?}"),
-                    )?;
-                }
-            }
-            check(
-                !kinds.contains(&boundary::BoundaryKind::Mirror),
-                "boundary",
-                || "self-gravity with mirror walls is not supported".into(),
-            )?;
-        }
+        self.gravity.validate_with(&self.boundary)?;
         self.ics.validate(d, &self.boundary, &self.eos)?;
-        self.glass.validate()?;
+        self.glass.validate(d)?;
         Ok(())
+    }
+
+    /// Validates a parameter set built or changed in code.
+    pub fn validated(self) -> Result<Validated<Self>, Invalid> {
+        self.validate()?;
+        Ok(Validated::new(self))
     }
 
     /// The resolved parameters as TOML text (what `mithril check` prints and runs store).

@@ -12,10 +12,10 @@ use rayon::prelude::*;
 
 use crate::boundary::Boundary;
 use crate::error::{Error, Result};
-use crate::gravity::softening::KernelGravity;
 use crate::hydro::{DensitySums, Hydrodynamics};
 use crate::kernel::Kernel;
 use crate::math::{Matrix, Vector};
+use crate::module::SampledFunction;
 use crate::particles::Particles;
 use crate::tree::Tree;
 
@@ -139,8 +139,9 @@ fn leaf_chunks<'a, T, const D: usize>(
 /// Finds h_i and rho_i for every particle: rho_i = sum_j m_j W(r_ij, h_i) with
 /// h_i = eta (m_i / rho_i)^(1/D), solved by Newton-Raphson on
 /// F(h) = rho_sum(h) - m_i (eta / h)^D with a bisection safeguard (Price & Monaghan 2007 sec. 3).
-/// Returns the per-particle sums the scheme finishes. With `softening` (self-gravity of gas)
-/// the sums also carry sum_j m_j d phi_ij / d h_i for the grad-h gravity correction. With
+/// Returns the per-particle sums the scheme finishes. With `module_sum` (a function f of
+/// q = r/h that a physics module subscribes, e.g. gravity's softening derivative) the sums
+/// also carry sum_j m_j f(r_ij / h_i) at the converged h_i. With
 /// `weights` (one per particle, the scheme's `density_weight`) they also carry
 /// sum_j w_j W_ij and sum_j w_j dW_ij/dh_i at the converged h.
 ///
@@ -153,7 +154,7 @@ pub fn density_loop<K: Kernel, const D: usize>(
     parts: &Particles<D>,
     boundary: &Boundary<D>,
     settings: &DensitySettings,
-    softening: Option<&KernelGravity>,
+    module_sum: Option<&SampledFunction>,
     weights: Option<&[f64]>,
     active: Option<&[bool]>,
     step: u64,
@@ -204,15 +205,12 @@ pub fn density_loop<K: Kernel, const D: usize>(
                         };
                         match solved {
                             Ok(Some(mut sums)) => {
-                                if let Some(table) = softening {
-                                    // sum_j m_j psi(r/h) / h^2 (psi = 0 beyond the support).
+                                if let Some(f) = module_sum {
                                     let hinv = 1.0 / sums.h;
-                                    sums.dphi_dh = local
+                                    sums.module_sum = local
                                         .iter()
-                                        .map(|&(r, m, _, _)| m * table.at(r * hinv).dphi_dh)
-                                        .sum::<f64>()
-                                        * hinv
-                                        * hinv;
+                                        .map(|&(r, m, _, _)| m * f.at(r * hinv))
+                                        .sum::<f64>();
                                 }
                                 if weights.is_some() {
                                     let h = sums.h;

@@ -16,6 +16,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::{Monitor, Simulation, io_err, prepare_output};
+use crate::config::Validated;
 use crate::error::{Error, Result};
 use crate::hydro::Hydrodynamics;
 use crate::io::checkpoint::{Checkpoint, CheckpointWriter};
@@ -113,7 +114,11 @@ pub fn latest(dir: &Path, monitor: &mut dyn Monitor) -> Result<Checkpoint> {
 
 /// The parameters stored in `ckpt`, with `overrides` applied and the output folder set to
 /// `dir` (where the checkpoint is, wherever the run first wrote).
-pub fn parameters(ckpt: &Checkpoint, dir: &Path, overrides: &[String]) -> Result<Parameters> {
+pub fn parameters(
+    ckpt: &Checkpoint,
+    dir: &Path,
+    overrides: &[String],
+) -> Result<Validated<Parameters>> {
     let text = ckpt.string("parameters")?;
     let mut all = vec![format!(
         "output.dir={}",
@@ -216,7 +221,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     /// The run that wrote `ckpt`, as it stood then, with `params` (the stored ones, possibly
     /// overridden) and `scheme` built from them. No forces are evaluated: the stored ones are
     /// those the uninterrupted run would use.
-    pub fn resume(params: Parameters, scheme: S, ckpt: &Checkpoint) -> Result<Self> {
+    pub fn resume(params: Validated<Parameters>, scheme: S, ckpt: &Checkpoint) -> Result<Self> {
         let dim = ckpt.u64("dimension")?;
         if dim != D as u64 {
             return Err(Error::Restart(format!(

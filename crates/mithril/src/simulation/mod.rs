@@ -4,7 +4,7 @@ pub mod checkpoint;
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{Invalid, check};
+use crate::config::{Invalid, Section, check};
 
 /// `[simulation]`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -28,8 +28,10 @@ impl Default for SimulationParams {
     }
 }
 
-impl SimulationParams {
-    pub fn validate(&self) -> std::result::Result<(), Invalid> {
+impl Section for SimulationParams {
+    const NAME: &'static str = "simulation";
+
+    fn validate(&self, _dimensions: usize) -> std::result::Result<(), Invalid> {
         check(
             (1..=3).contains(&self.dimensions),
             "simulation.dimensions",
@@ -71,8 +73,10 @@ impl Default for RelaxationParams {
     }
 }
 
-impl RelaxationParams {
-    pub fn validate(&self) -> std::result::Result<(), Invalid> {
+impl Section for RelaxationParams {
+    const NAME: &'static str = "relaxation";
+
+    fn validate(&self, _dimensions: usize) -> std::result::Result<(), Invalid> {
         check(
             self.duration >= 0.0 && self.duration.is_finite(),
             "relaxation.duration",
@@ -97,8 +101,10 @@ pub struct RelaxSummary {
 use std::path::{Path, PathBuf};
 
 use crate::boundary::Boundary;
+use crate::config::Validated;
 use crate::error::{Error, Result};
-use crate::gravity::solver::{Gravity, KernelLaw, PlummerLaw, Stats as GravityStats};
+use crate::gravity::module::SelfGravity;
+use crate::gravity::solver::{KernelLaw, PlummerLaw};
 use crate::hydro::collisionless::Collisionless;
 use crate::hydro::gradh_sph::GradhSph;
 use crate::hydro::pressure_entropy_sph::PressureEntropySph;
@@ -108,6 +114,7 @@ use crate::io::params::Parameters;
 use crate::io::snapshot::{SnapshotMeta, snapshot_path, write_snapshot};
 use crate::kernel::{Kernel, KernelKind, M4, Quintic, WendlandC2, WendlandC4, WendlandC6};
 use crate::math::Vector;
+use crate::module::{ForceContext, PhysicsModule};
 use crate::neighbours::{DensitySettings, density_loop, force_loop};
 use crate::particles::{FieldSet, Particles};
 use crate::time::IntegratorKind;
@@ -153,7 +160,7 @@ pub struct RunSummary {
 
 /// The state of a run in `D` dimensions with hydro scheme `S`.
 pub struct Simulation<const D: usize, S: Hydrodynamics<D>> {
-    pub params: Parameters,
+    pub params: Validated<Parameters>,
     pub parts: Particles<D>,
     pub boundary: Boundary<D>,
     pub scheme: S,
@@ -181,20 +188,12 @@ pub struct Simulation<const D: usize, S: Hydrodynamics<D>> {
     pub(crate) du_start: Vec<f64>,
     /// Block-timestep state (`time.block_levels` > 1).
     pub block: crate::time::block::BlockState,
-    gravity: Option<SelfGravity<S::Kernel>>,
-    /// Work of the last gravity evaluation.
-    pub gravity_stats: GravityStats,
+    /// The optional physics in use (self-gravity), called at their hooks each step.
+    pub modules: Vec<Box<dyn PhysicsModule<D>>>,
     /// Whether the `[relaxation]` phase has run (it runs once).
     relaxed: bool,
     /// When the next checkpoint is due, and what a restart resumed from.
     checkpoints: checkpoint::Bookkeeping,
-}
-
-/// Self-gravity with the softening that suits the particles: the hydro kernel for gas,
-/// Plummer for collisionless bodies.
-pub enum SelfGravity<K: Kernel> {
-    Gas(Gravity<KernelLaw<K>>),
-    Bodies(Gravity<PlummerLaw>),
 }
 
 /// How a run begins: from its initial conditions, or from a checkpoint of an earlier run.
@@ -205,7 +204,7 @@ pub enum Start {
 
 /// Runs the simulation a parameter set describes: the dimension, kernel and scheme are chosen
 /// here, once, and the rest of the run is monomorphised for them.
-pub fn run(params: Parameters, monitor: &mut dyn Monitor) -> Result<RunSummary> {
+pub fn run(params: Validated<Parameters>, monitor: &mut dyn Monitor) -> Result<RunSummary> {
     run_from(params, Start::Fresh, monitor)
 }
 
@@ -224,48 +223,106 @@ pub fn restart(dir: &Path, overrides: &[String], monitor: &mut dyn Monitor) -> R
     run_from(params, Start::Resume(Box::new(ckpt)), monitor)
 }
 
-fn run_from(params: Parameters, start: Start, monitor: &mut dyn Monitor) -> Result<RunSummary> {
+fn run_from(
+    params: Validated<Parameters>,
+    start: Start,
+    monitor: &mut dyn Monitor,
+) -> Result<RunSummary> {
     match params.simulation.dimensions {
-        1 => run_in::<1>(params, start, monitor),
-        2 => run_in::<2>(params, start, monitor),
-        3 => run_in::<3>(params, start, monitor),
-        d => unreachable!("validated dimensions, got {d}"),
+        1 => build::<1>(params, start)?.run(monitor),
+        2 => build::<2>(params, start)?.run(monitor),
+        3 => build::<3>(params, start)?.run(monitor),
+        d => Err(Error::Param(crate::config::ParamError {
+            location: "parameters".into(),
+            key: "simulation.dimensions".into(),
+            message: format!("must be 1, 2 or 3, got {d}"),
+        })),
     }
 }
 
-fn run_in<const D: usize>(
-    params: Parameters,
+/// A simulation in `D` dimensions of whichever scheme and kernel its parameters name, behind
+/// one vtable: `build` makes that choice once, and every call runs the code monomorphised for
+/// that scheme and kernel (the CLI, `validate` and the tests all come through here).
+pub trait DynSimulation<const D: usize> {
+    fn parts(&self) -> &Particles<D>;
+    fn time(&self) -> f64;
+    fn step(&self) -> u64;
+    fn run(&mut self, monitor: &mut dyn Monitor) -> Result<RunSummary>;
+    fn timestep(&self) -> f64;
+    fn advance(&mut self, dt: f64) -> Result<()>;
+    fn relax(&mut self) -> Result<RelaxSummary>;
+}
+
+impl<const D: usize, S: Hydrodynamics<D>> DynSimulation<D> for Simulation<D, S> {
+    fn parts(&self) -> &Particles<D> {
+        &self.parts
+    }
+    fn time(&self) -> f64 {
+        self.time
+    }
+    fn step(&self) -> u64 {
+        self.step
+    }
+    fn run(&mut self, monitor: &mut dyn Monitor) -> Result<RunSummary> {
+        Simulation::run(self, monitor)
+    }
+    fn timestep(&self) -> f64 {
+        Simulation::timestep(self)
+    }
+    fn advance(&mut self, dt: f64) -> Result<()> {
+        Simulation::advance(self, dt)
+    }
+    fn relax(&mut self) -> Result<RelaxSummary> {
+        Simulation::relax(self)
+    }
+}
+
+/// The simulation `params` describe in `D` dimensions (which must be
+/// `simulation.dimensions`): the one place where the kernel and the scheme are chosen.
+pub fn build<const D: usize>(
+    params: Validated<Parameters>,
     start: Start,
-    monitor: &mut dyn Monitor,
-) -> Result<RunSummary> {
+) -> Result<Box<dyn DynSimulation<D>>> {
+    if params.simulation.dimensions != D {
+        return Err(Error::Param(crate::config::ParamError {
+            location: "parameters".into(),
+            key: "simulation.dimensions".into(),
+            message: format!(
+                "is {}, but a {D}-dimensional simulation was asked for",
+                params.simulation.dimensions
+            ),
+        }));
+    }
     match params.hydro.kernel {
-        KernelKind::M4 => run_with::<D, M4>(params, start, monitor),
-        KernelKind::Quintic => run_with::<D, Quintic>(params, start, monitor),
-        KernelKind::WendlandC2 => run_with::<D, WendlandC2>(params, start, monitor),
-        KernelKind::WendlandC4 => run_with::<D, WendlandC4>(params, start, monitor),
-        KernelKind::WendlandC6 => run_with::<D, WendlandC6>(params, start, monitor),
+        KernelKind::M4 => build_with::<D, M4>(params, start),
+        KernelKind::Quintic => build_with::<D, Quintic>(params, start),
+        KernelKind::WendlandC2 => build_with::<D, WendlandC2>(params, start),
+        KernelKind::WendlandC4 => build_with::<D, WendlandC4>(params, start),
+        KernelKind::WendlandC6 => build_with::<D, WendlandC6>(params, start),
     }
 }
 
-fn run_with<const D: usize, K: Kernel>(
-    params: Parameters,
+fn build_with<const D: usize, K: Kernel>(
+    params: Validated<Parameters>,
     start: Start,
-    monitor: &mut dyn Monitor,
-) -> Result<RunSummary> {
-    match params.hydro.scheme {
+) -> Result<Box<dyn DynSimulation<D>>> {
+    Ok(match params.hydro.scheme {
         SchemeKind::GradhSph => {
             let scheme = gradh_scheme::<K>(&params);
-            Simulation::<D, GradhSph<K>>::start(params, scheme, start)?.run(monitor)
+            Box::new(Simulation::<D, GradhSph<K>>::start(params, scheme, start)?)
         }
         SchemeKind::PressureEntropySph => {
             let scheme = pressure_entropy_scheme::<K>(&params);
-            Simulation::<D, PressureEntropySph<K>>::start(params, scheme, start)?.run(monitor)
+            Box::new(Simulation::<D, PressureEntropySph<K>>::start(
+                params, scheme, start,
+            )?)
         }
-        SchemeKind::None => {
-            Simulation::<D, Collisionless<K>>::start(params, Collisionless::default(), start)?
-                .run(monitor)
-        }
-    }
+        SchemeKind::None => Box::new(Simulation::<D, Collisionless<K>>::start(
+            params,
+            Collisionless::default(),
+            start,
+        )?),
+    })
 }
 
 /// The grad-h SPH scheme configured by a parameter set.
@@ -281,7 +338,7 @@ pub fn gradh_scheme<K: Kernel>(params: &Parameters) -> GradhSph<K> {
 /// The pressure-entropy (pressure-energy) SPH scheme configured by a parameter set.
 pub fn pressure_entropy_scheme<K: Kernel>(params: &Parameters) -> PressureEntropySph<K> {
     PressureEntropySph::new(
-        params.eos.build(),
+        params.eos.gamma,
         Viscosity::new(&params.viscosity),
         params.time.courant,
     )
@@ -295,7 +352,7 @@ fn io_err(context: String) -> impl FnOnce(std::io::Error) -> Error {
 
 impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     /// A new run (`Start::Fresh`, as `new`) or a restarted one (`Start::Resume`, as `resume`).
-    pub fn start(params: Parameters, scheme: S, start: Start) -> Result<Self> {
+    pub fn start(params: Validated<Parameters>, scheme: S, start: Start) -> Result<Self> {
         match start {
             Start::Fresh => Self::new(params, scheme),
             Start::Resume(ckpt) => Self::resume(params, scheme, &ckpt),
@@ -303,13 +360,17 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     }
 
     /// Builds the initial state, prepares the output folder and evaluates the first forces.
-    pub fn new(params: Parameters, scheme: S) -> Result<Self> {
+    pub fn new(params: Validated<Parameters>, scheme: S) -> Result<Self> {
         let parts = crate::ics::generate::<D>(&params)?;
         Self::from_particles(params, scheme, parts)
     }
 
     /// As `new`, from given particles.
-    pub fn from_particles(params: Parameters, scheme: S, mut parts: Particles<D>) -> Result<Self> {
+    pub fn from_particles(
+        params: Validated<Parameters>,
+        scheme: S,
+        mut parts: Particles<D>,
+    ) -> Result<Self> {
         let boundary = params.boundary.build::<D>();
         for i in 0..parts.len() {
             let (x, v) = (&mut parts.pos[i], &mut parts.vel[i]);
@@ -338,24 +399,25 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     /// The simulation around a given state, before any force evaluation: the one place the
     /// driver's fields are set up (a new run and a restart both come through here).
     fn assemble(
-        params: Parameters,
+        params: Validated<Parameters>,
         scheme: S,
         parts: Particles<D>,
         boundary: Boundary<D>,
         out_dir: PathBuf,
         log: ConservedLog,
     ) -> Self {
-        let gravity = params.gravity.enabled.then(|| {
+        let mut modules: Vec<Box<dyn PhysicsModule<D>>> = Vec::new();
+        if params.gravity.enabled {
             if S::ACTIVE {
-                SelfGravity::Gas(Gravity::new(params.gravity.clone(), KernelLaw::new()))
-            } else {
-                let eps = params.gravity.softening;
-                SelfGravity::Bodies(Gravity::new(
+                modules.push(Box::new(SelfGravity::<KernelLaw<S::Kernel>>::gas(
                     params.gravity.clone(),
-                    PlummerLaw { eps2: eps * eps },
-                ))
+                )));
+            } else {
+                modules.push(Box::new(SelfGravity::<PlummerLaw>::bodies(
+                    params.gravity.clone(),
+                )));
             }
-        });
+        }
         Self {
             params,
             parts,
@@ -377,8 +439,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             acc_start: Vec::new(),
             du_start: Vec::new(),
             block: Default::default(),
-            gravity,
-            gravity_stats: GravityStats::default(),
+            modules,
             relaxed: false,
             checkpoints: checkpoint::Bookkeeping::default(),
         }
@@ -445,19 +506,17 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                 }
             }
         }
-        if self.gravity.is_some() {
+        if !self.modules.is_empty() {
             let support = self.supports();
             self.tree.restock(&self.parts.pos, &support);
         }
-        if let Some(g) = &mut self.gravity {
-            self.gravity_stats = match g {
-                SelfGravity::Gas(g) => {
-                    g.compute_active(&self.tree, &mut self.parts, &self.boundary, active)
-                }
-                SelfGravity::Bodies(g) => {
-                    g.compute_active(&self.tree, &mut self.parts, &self.boundary, active)
-                }
-            };
+        for m in &mut self.modules {
+            m.forces(ForceContext {
+                tree: &self.tree,
+                parts: &mut self.parts,
+                boundary: &self.boundary,
+                active,
+            })?;
         }
         self.updates +=
             active.map_or(self.parts.len(), |m| m.iter().filter(|&&a| a).count()) as u64;
@@ -470,10 +529,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         self.tree.restock(&self.parts.pos, &support);
         let settings = self.density_settings();
         let mut sums = std::mem::take(&mut self.density_sums);
-        let softening = match &self.gravity {
-            Some(SelfGravity::Gas(g)) => Some(&g.law.table),
-            _ => None,
-        };
+        let module_sum = self.modules.iter().find_map(|m| m.density_sum());
         let mut weights = std::mem::take(&mut self.density_weights);
         weights.clear();
         if S::WEIGHTED_DENSITY {
@@ -485,7 +541,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             &self.parts,
             &self.boundary,
             &settings,
-            softening,
+            module_sum,
             S::WEIGHTED_DENSITY.then_some(weights.as_slice()),
             active,
             self.step,
@@ -504,10 +560,9 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             self.parts.h[i] = s.h;
             self.parts.rho[i] = s.rho;
             self.scheme.finish_density(&mut self.parts, i, s);
-            // zeta_i / Omega_i with zeta_i = (dh_i/drho_i) sum_j m_j d phi_ij/d h_i and
-            // dh/drho = -h / (D rho) (Price & Monaghan 2007, eq. 26).
-            self.parts.gravity.zeta[i] =
-                -s.h / (D as f64 * s.rho) * s.dphi_dh / self.parts.sph.omega[i];
+            for m in &mut self.modules {
+                m.after_density(&mut self.parts, i, s.module_sum);
+            }
         }
         self.density_sums = sums;
         let support = self.supports();
@@ -604,6 +659,9 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         if du > 0.0 && p.u[i] > 0.0 {
             dt = dt.min(tp.energy * p.u[i] / du);
         }
+        for m in &self.modules {
+            dt = dt.min(m.timestep(p, i));
+        }
         dt.min(tp.dt_max)
     }
 
@@ -645,6 +703,22 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     #[inline]
     pub(crate) fn end_of_step(&mut self, i: usize, dt: f64) {
         self.scheme.evolve_switch(&mut self.parts, i, dt);
+        for m in &mut self.modules {
+            m.end_of_step(&mut self.parts, i, dt);
+        }
+    }
+
+    /// AFTER-STEP HOOKS: once per (sub-)step, after every particle's end-of-step hooks. A
+    /// module that added or removed particles makes the driver rebuild the tree.
+    fn after_step(&mut self) -> Result<()> {
+        let mut changed = false;
+        for m in &mut self.modules {
+            changed |= m.after_step(&mut self.parts)?;
+        }
+        if changed {
+            self.rebuild_tree();
+        }
+        Ok(())
     }
 
     /// The damped relaxation phase of `[relaxation]` (see `RelaxationParams`); does nothing if
@@ -738,6 +812,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             if block {
                 // Block timesteps: one sub-step; cycles end on output times.
                 let r = self.block_step(target, to_end)?;
+                self.after_step()?;
                 if r.lands_on_end {
                     self.time = t_end;
                 }
@@ -775,6 +850,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             }
             let landing_on_end = dt == to_end;
             self.advance(dt)?;
+            self.after_step()?;
             if landing_on_end {
                 self.time = t_end;
             }

@@ -16,7 +16,7 @@ pub mod integrators;
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{Invalid, check};
+use crate::config::{Invalid, Section, check};
 
 /// `[time]`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -71,8 +71,10 @@ impl Default for Params {
 /// Most timestep levels: the ticks of a cycle, 2^(levels - 1), must fit comfortably in a u64.
 pub const MAX_LEVELS: u32 = 40;
 
-impl Params {
-    pub fn validate(&self) -> Result<(), Invalid> {
+impl Section for Params {
+    const NAME: &'static str = "time";
+
+    fn validate(&self, _dimensions: usize) -> Result<(), Invalid> {
         for (key, v) in [
             ("time.courant", self.courant),
             ("time.accel", self.accel),
@@ -118,17 +120,17 @@ mod tests {
             block_levels: 4,
             ..Params::default()
         };
-        assert!(p.validate().is_ok());
+        assert!(p.validate(3).is_ok());
         p.integrator = IntegratorKind::Rk2;
-        let e = p.validate().unwrap_err();
+        let e = p.validate(3).unwrap_err();
         assert_eq!(e.key, "time.block_levels");
         p.block_levels = 0;
-        assert!(p.validate().is_err());
+        assert!(p.validate(3).is_err());
         p = Params {
             level_difference_max: 0,
             ..Params::default()
         };
-        let e = p.validate().unwrap_err();
+        let e = p.validate(3).unwrap_err();
         assert_eq!(e.key, "time.level_difference_max");
     }
 }

@@ -13,7 +13,7 @@ pub mod octree;
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{Invalid, check};
+use crate::config::{Invalid, Section, check};
 
 /// `[tree]`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -67,8 +67,10 @@ impl Default for Params {
     }
 }
 
-impl Params {
-    pub fn validate(&self) -> Result<(), Invalid> {
+impl Section for Params {
+    const NAME: &'static str = "tree";
+
+    fn validate(&self, _dimensions: usize) -> Result<(), Invalid> {
         check(
             (1..=4096).contains(&self.leaf_size),
             "tree.leaf_size",

@@ -320,7 +320,7 @@ fn build_text<const D: usize>(text: &str, sets: &[String], dir: &Path) -> Result
     let mut all = sets.to_vec();
     all.push(format!("output.dir=\"{}\"", dir.display()));
     let params = Parameters::from_toml_str(text, "validate", &all)?;
-    Sim::new(params)
+    sim::new(params)
 }
 
 /// As `build_text`, then runs to t_end.
@@ -330,7 +330,7 @@ fn run_text<const D: usize>(
     dir: &Path,
 ) -> Result<(Sim<D>, RunSummary)> {
     let mut sim = build_text::<D>(text, sets, dir)?;
-    let summary = sim.run()?;
+    let summary = sim.run(&mut crate::simulation::Silent)?;
     Ok((sim, summary))
 }
 

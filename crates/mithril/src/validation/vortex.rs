@@ -200,7 +200,7 @@ fn square_blips(sets: &[String], dir: &Path) -> Result<(f64, f64, Sim<2>)> {
     all.push("simulation.t_end=0.5".into());
     let mut sim = build_text::<2>(SQUARE, &all, dir)?;
     let b0 = blip(&sim, P0);
-    sim.run()?;
+    sim.run(&mut crate::simulation::Silent)?;
     Ok((b0, blip(&sim, P0), sim))
 }
 

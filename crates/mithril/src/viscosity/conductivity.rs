@@ -22,7 +22,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{Invalid, check};
+use crate::config::{Invalid, Section, check};
 
 /// `[conductivity]`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -56,8 +56,10 @@ impl Default for Params {
     }
 }
 
-impl Params {
-    pub fn validate(&self) -> Result<(), Invalid> {
+impl Section for Params {
+    const NAME: &'static str = "conductivity";
+
+    fn validate(&self, _dimensions: usize) -> Result<(), Invalid> {
         check(
             self.alpha_u >= 0.0 && self.alpha_u.is_finite(),
             "conductivity.alpha_u",
@@ -159,7 +161,7 @@ mod tests {
             alpha_u: -1.0,
             ..Default::default()
         };
-        assert_eq!(p.validate().unwrap_err().key, "conductivity.alpha_u");
+        assert_eq!(p.validate(3).unwrap_err().key, "conductivity.alpha_u");
     }
 
     /// Through the grad-h scheme's pair hook, particles at rest (so only conduction changes u):

@@ -11,7 +11,7 @@ pub mod conductivity;
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{Invalid, check};
+use crate::config::{Invalid, Section, check};
 use crate::particles::Units;
 
 crate::field_set! {
@@ -79,7 +79,20 @@ impl Default for Params {
 }
 
 impl Params {
-    pub fn validate(&self) -> Result<(), Invalid> {
+    /// Every particle's alpha at the start: `alpha` for a constant or Balsara-scaled alpha,
+    /// `alpha_min` for the time-dependent switches (they raise it where shocks form).
+    pub fn initial_alpha(&self) -> f64 {
+        match self.switch {
+            SwitchKind::None | SwitchKind::Balsara => self.alpha,
+            SwitchKind::MorrisMonaghan | SwitchKind::CullenDehnen => self.alpha_min,
+        }
+    }
+}
+
+impl Section for Params {
+    const NAME: &'static str = "viscosity";
+
+    fn validate(&self, _dimensions: usize) -> Result<(), Invalid> {
         check(
             self.alpha >= 0.0 && self.alpha.is_finite(),
             "viscosity.alpha",
@@ -115,15 +128,6 @@ impl Params {
             "viscosity.cd_decay",
             || format!("must be positive, got {}", self.cd_decay),
         )
-    }
-
-    /// Every particle's alpha at the start: `alpha` for a constant or Balsara-scaled alpha,
-    /// `alpha_min` for the time-dependent switches (they raise it where shocks form).
-    pub fn initial_alpha(&self) -> f64 {
-        match self.switch {
-            SwitchKind::None | SwitchKind::Balsara => self.alpha,
-            SwitchKind::MorrisMonaghan | SwitchKind::CullenDehnen => self.alpha_min,
-        }
     }
 }
 
@@ -211,10 +215,10 @@ mod tests {
             alpha_max: 2.0,
             ..Params::default()
         };
-        assert!(ok.validate().is_ok());
+        assert!(ok.validate(3).is_ok());
         assert_eq!(ok.initial_alpha(), 0.0);
         assert_eq!(Params::default().initial_alpha(), 1.0);
-        let bad = |p: Params| format!("{:?}", p.validate().unwrap_err());
+        let bad = |p: Params| format!("{:?}", p.validate(3).unwrap_err());
         let e = bad(Params {
             alpha_min: 0.5,
             alpha_max: 0.2,

@@ -45,17 +45,12 @@ pub struct PressureEntropySph<K: Kernel> {
 }
 
 impl<K: Kernel> PressureEntropySph<K> {
-    /// The scheme for an ideal gas (`Eos::Adiabatic`); the pressure-energy form needs
-    /// P = (gamma - 1) rho u (`io::params` rejects other equations of state).
-    pub fn new(eos: Eos, viscosity: Viscosity, courant: f64) -> Self {
-        let gamma = match eos {
-            Eos::Adiabatic { gamma } => gamma,
-            Eos::Isothermal { .. } => {
-                panic!("pressure-energy SPH needs an adiabatic equation of state")
-            }
-        };
+    /// The scheme for an ideal gas of adiabatic index `gamma`: the pressure-energy form needs
+    /// P = (gamma - 1) rho u, so it takes no other equation of state
+    /// (`hydro::Params::validate_with` refuses the others).
+    pub fn new(gamma: f64, viscosity: Viscosity, courant: f64) -> Self {
         Self {
-            eos,
+            eos: Eos::Adiabatic { gamma },
             viscosity,
             courant,
             conductivity: Conductivity::default(),
