@@ -164,15 +164,52 @@ pub struct BlockStep {
 impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     /// One block sub-step (see the module doc). A new cycle, when one starts, ends no later
     /// than `target` from now (the next output time) and is marked as landing on the end when
-    /// `target` equals `to_end`.
+    /// `target` equals `to_end`. The phases, in order: plan (who starts a step, and a new
+    /// cycle when everyone does), assign levels, limit, opening kick, drift and predict,
+    /// evaluate the active particles, closing kick.
     pub fn block_step(&mut self, target: f64, to_end: f64) -> Result<BlockStep> {
-        let n = self.parts.len();
-        let levels = self.params.time.block_levels;
-        let deepest = (levels - 1) as u8;
         let mut st = std::mem::take(&mut self.block);
+        let result = self.block_phases(&mut st, target, to_end);
+        self.block = st;
+        result
+    }
+
+    fn block_phases(&mut self, st: &mut BlockState, target: f64, to_end: f64) -> Result<BlockStep> {
+        let cycle_start = !st.in_cycle;
+        let want = self.plan(st, target, to_end)?;
+        self.assign_levels(st, &want, cycle_start);
+        if self.params.time.limiter {
+            self.limit_levels(st);
+        }
+        self.opening_kick(st, &want);
+        let dt_drift = self.drift_and_predict(st);
+        self.rebuild_if_due(st);
+        let active = std::mem::take(&mut st.slots.active);
+        let res = self.compute_forces_for(Some(&active));
+        st.slots.active = active;
+        res?;
+        let count = self.closing_kick(st);
+        let synchronised = st.tick == st.cycle_len;
+        let lands_on_end = synchronised && st.lands_on_end;
+        if synchronised {
+            st.in_cycle = false;
+        }
+        Ok(BlockStep {
+            dt: dt_drift,
+            active: count,
+            synchronised,
+            lands_on_end,
+        })
+    }
+
+    /// PLAN: the particles starting a step now (everyone at a cycle start, else those whose
+    /// step just ended) with the timestep each asks for; at a cycle start, the new cycle:
+    ///   dt_top = min(2^(L-1) min_i dt_i, max_i dt_i, dt_max, time to the next output).
+    fn plan(&mut self, st: &mut BlockState, target: f64, to_end: f64) -> Result<Vec<(usize, f64)>> {
+        let n = self.parts.len();
+        let deepest = (self.params.time.block_levels - 1) as u8;
         FieldSet::<D>::resize(&mut st.slots, n);
         let cycle_start = !st.in_cycle;
-        // Who starts a new step now: everyone at a cycle start, else those whose step just ended.
         st.starting.clear();
         if cycle_start {
             st.starting.resize(n, true);
@@ -205,7 +242,6 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                 top = 0.5 * target;
             }
             if !(top > 0.0 && top.is_finite()) {
-                self.block = st;
                 return Err(Error::Physics {
                     message: format!("timestep collapsed to {top:e}"),
                     id: 0,
@@ -223,8 +259,14 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             st.slots.t_begin.iter_mut().for_each(|t| *t = 0);
             st.slots.t_end.iter_mut().for_each(|t| *t = 0);
         }
-        // Levels of the starting particles from their own timesteps.
-        for &(i, dt) in &want {
+        Ok(want)
+    }
+
+    /// ASSIGN LEVELS: each starting particle takes the largest level step not above its own
+    /// timestep (deepening the cycle if it asks for less than the deepest level), at most one
+    /// level up from its last, and only onto a level whose steps start at this tick.
+    fn assign_levels(&mut self, st: &mut BlockState, want: &[(usize, f64)], cycle_start: bool) {
+        for &(i, dt) in want {
             let mut l = 0u8;
             while st.ticks(l) as f64 * st.tick_dt > dt {
                 if st.ticks(l) == 1 {
@@ -245,15 +287,16 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             }
             st.slots.level[i] = l;
         }
-        if self.params.time.limiter {
-            self.limit_levels(&mut st);
-        }
-        // Opening half kick of the starting particles: v_{1/2} = v + a dt_i/2.
+    }
+
+    /// OPENING KICK of the starting particles: v_{1/2} = v + a dt_i/2 (u likewise).
+    fn opening_kick(&mut self, st: &mut BlockState, want: &[(usize, f64)]) {
+        let n = self.parts.len();
         let evolve_u = self.evolves_energy();
         self.half.resize(n);
         {
             let p = &self.parts;
-            for &(i, _) in &want {
+            for &(i, _) in want {
                 st.slots.t_begin[i] = st.tick;
                 st.slots.t_end[i] = st.tick + st.ticks(st.slots.level[i]);
                 let dt_i = st.ticks(st.slots.level[i]) as f64 * st.tick_dt;
@@ -265,7 +308,13 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                 };
             }
         }
-        // Drift everyone to the next tick at which a step ends.
+    }
+
+    /// DRIFT AND PREDICT: everyone moves to the next tick at which a step ends (x, h, and rho
+    /// of the inactive ones), with v and u predicted to that time; returns the time advanced.
+    fn drift_and_predict(&mut self, st: &mut BlockState) -> f64 {
+        let n = self.parts.len();
+        let evolve_u = self.evolves_energy();
         let next = st.slots.t_end.iter().copied().min().unwrap_or(st.cycle_len);
         let dt_drift = (next - st.tick) as f64 * st.tick_dt;
         for i in 0..n {
@@ -306,24 +355,27 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         st.tick = next;
         self.time = st.cycle_start + next as f64 * st.tick_dt;
         self.step += 1;
-        // Rebuild (and re-order) as often per particle-update as the global scheme does: after
-        // every `tree.rebuild_every` x N active updates. In between the tree is re-stocked.
+        dt_drift
+    }
+
+    /// Rebuilds (and re-orders) the tree as often per particle-update as the global scheme
+    /// does: after every `tree.rebuild_every` x N active updates. In between it is re-stocked.
+    fn rebuild_if_due(&mut self, st: &mut BlockState) {
+        let n = self.parts.len();
         let n_active = st.slots.active.iter().filter(|&&a| a).count() as u64;
         st.updates_since_rebuild += n_active;
         if st.updates_since_rebuild >= n as u64 * self.params.tree.rebuild_every {
             st.updates_since_rebuild = 0;
-            self.block = st;
+            self.block = std::mem::take(st);
             self.rebuild_tree();
-            st = std::mem::take(&mut self.block);
+            *st = std::mem::take(&mut self.block);
         }
-        let active = std::mem::take(&mut st.slots.active);
-        let res = self.compute_forces_for(Some(&active));
-        st.slots.active = active;
-        if let Err(e) = res {
-            self.block = st;
-            return Err(e);
-        }
-        // Closing half kick of the active particles, then their end-of-step hooks.
+    }
+
+    /// CLOSING KICK of the active particles, then their end-of-step hooks; returns how many.
+    fn closing_kick(&mut self, st: &mut BlockState) -> usize {
+        let n = self.parts.len();
+        let evolve_u = self.evolves_energy();
         let mut count = 0;
         for i in 0..n {
             if !st.slots.active[i] {
@@ -338,18 +390,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             }
             self.end_of_step(i, dt_i);
         }
-        let synchronised = st.tick == st.cycle_len;
-        let lands_on_end = synchronised && st.lands_on_end;
-        if synchronised {
-            st.in_cycle = false;
-        }
-        self.block = st;
-        Ok(BlockStep {
-            dt: dt_drift,
-            active: count,
-            synchronised,
-            lands_on_end,
-        })
+        count
     }
 
     /// The Saitoh & Makino (2009) limiter on the tentative levels of the starting particles:
