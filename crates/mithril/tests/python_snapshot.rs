@@ -110,6 +110,7 @@ fn snapshot_3d_reads_with_h5py_and_yt() {
     }
     set_known_fields(&mut p);
     let meta = SnapshotMeta {
+        kind: mithril::particles::ParticleKind::Gas,
         time: 0.25,
         step: 17,
         dimension: 3,
@@ -147,6 +148,7 @@ fn snapshot_1d_reads_with_h5py_and_yt() {
     }
     set_known_fields(&mut p);
     let meta = SnapshotMeta {
+        kind: mithril::particles::ParticleKind::Gas,
         time: 0.0,
         step: 0,
         dimension: 1,

@@ -11,7 +11,7 @@ crate::field_set! {
     pub struct SphFields {
         /// Grad-h correction Omega = 1 - dh/drho sum_j m_j dW_ij/dh (Springel & Hernquist 2002;
         /// for pressure-energy SPH with h from the pressure, 1/Omega_y of Hopkins 2013).
-        omega: f64 = 1.0 => snapshot("GradhOmega"), local();
+        omega: f64 = 1.0 => snapshot("GradhOmega"), local(), gas();
         /// A per-particle quantity a scheme may define for its pair loop (pressure-energy SPH:
         /// its grad-h factor q_i); unused (0) by grad-h SPH.
         hydro_aux: f64 = 0.0 => local();
@@ -81,10 +81,10 @@ impl Params {
     pub fn validate_with(
         &self,
         eos: &crate::eos::Params,
-        gravity: &crate::gravity::Params,
+        gravity_enabled: bool,
     ) -> Result<(), Invalid> {
         check(
-            self.scheme != SchemeKind::None || gravity.enabled,
+            self.scheme != SchemeKind::None || gravity_enabled,
             "hydro.scheme",
             || "\"none\" (collisionless particles) needs gravity.enabled = true".into(),
         )?;

@@ -318,6 +318,7 @@ fn write_tile<const D: usize>(path: &Path, pts: &[Vector<D>]) -> crate::error::R
         box_max,
         periodic,
         parameters: toml::Table::new(),
+        kind: crate::particles::ParticleKind::Gas,
     };
     crate::io::snapshot::write_snapshot(path, &parts, &meta)?;
     Ok(())

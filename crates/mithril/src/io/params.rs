@@ -127,7 +127,7 @@ impl Parameters {
         self.time.validate(d)?;
         self.tree.validate(d)?;
         self.gravity.validate(d)?;
-        self.hydro.validate_with(&self.eos, &self.gravity)?;
+        self.hydro.validate_with(&self.eos, self.gravity.enabled)?;
         self.boundary.validate(d)?;
         self.gravity.validate_with(&self.boundary)?;
         self.ics.validate(d, &self.boundary, &self.eos)?;

@@ -48,8 +48,8 @@ use hdf5::{Attribute, Group, H5Type, Location};
 use hdf5_metno as hdf5;
 
 use crate::math::Vector;
-use crate::particles::Particles;
 use crate::particles::field::{Column, ColumnMut, FieldSet};
+use crate::particles::{ParticleKind, Particles};
 
 /// Name of the `/Parameters` attribute that holds the full resolved parameter file as TOML text.
 pub const PARAMETERS_TEXT_ATTR: &str = "resolved_parameters_toml";
@@ -74,6 +74,8 @@ pub struct SnapshotMeta {
     pub periodic: [bool; 3],
     /// The fully resolved run parameters (`/Parameters`).
     pub parameters: toml::Table,
+    /// What the particles are: gas (`PartType0`) or collisionless bodies (`PartType1`).
+    pub kind: ParticleKind,
 }
 
 /// A snapshot could not be written or read. Every message names the file.
@@ -252,10 +254,11 @@ fn write_file<const D: usize>(
             .ctx(path, || "creating group Header".into())?;
         write_header(&header, path, parts.len() as u64, meta)?;
 
-        let gas = file
-            .create_group("PartType0")
-            .ctx(path, || "creating group PartType0".into())?;
-        write_gas(&gas, path, parts)?;
+        let group_name = meta.kind.group();
+        let group = file
+            .create_group(group_name)
+            .ctx(path, || format!("creating group {group_name}"))?;
+        write_fields(&group, path, parts, meta.kind)?;
 
         let params = file
             .create_group("Parameters")
@@ -287,9 +290,10 @@ fn write_header(
     let mut this_file = [0_u64; N_TYPES];
     let mut total = [0_u32; N_TYPES];
     let mut high_word = [0_u32; N_TYPES];
-    this_file[0] = n;
-    total[0] = (n & 0xffff_ffff) as u32;
-    high_word[0] = (n >> 32) as u32;
+    let t = meta.kind.gadget_type();
+    this_file[t] = n;
+    total[t] = (n & 0xffff_ffff) as u32;
+    high_word[t] = (n >> 32) as u32;
     let box_size = (0..3)
         .map(|k| meta.box_max[k] - meta.box_min[k])
         .fold(0.0_f64, f64::max);
@@ -325,18 +329,20 @@ fn write_header(
     Ok(())
 }
 
-/// Every field the registry declares with a snapshot name, in declaration order.
-fn write_gas<const D: usize>(
+/// Every field the registry declares with a snapshot name, in declaration order; for
+/// collisionless bodies only those that are not gas properties.
+fn write_fields<const D: usize>(
     gas: &Group,
     path: &Path,
     parts: &Particles<D>,
+    kind: ParticleKind,
 ) -> Result<(), SnapshotError> {
     let mut result = Ok(());
     parts.columns(&mut |spec, column| {
         let Some(name) = spec.snapshot else {
             return;
         };
-        if result.is_err() {
+        if result.is_err() || (kind == ParticleKind::Body && spec.gas_only) {
             return;
         }
         result = match column {
@@ -615,6 +621,32 @@ pub fn read_snapshot<const D: usize>(
         toml::Table::new()
     };
 
+    // One particle kind per file: gas or collisionless bodies. Any other type present is an
+    // error that names it, never silently dropped.
+    let present: Vec<usize> = (0..N_TYPES)
+        .filter(|t| {
+            file.link_exists(&format!("PartType{t}"))
+                || counts
+                    .as_ref()
+                    .and_then(|c| c.get(*t))
+                    .is_some_and(|&c| c > 0)
+        })
+        .collect();
+    let kind = match present[..] {
+        [] => None,
+        [0] => Some(ParticleKind::Gas),
+        [1] => Some(ParticleKind::Body),
+        _ => {
+            let names: Vec<String> = present.iter().map(|t| format!("PartType{t}")).collect();
+            return Err(SnapshotError::BadDataset {
+                path: path.to_owned(),
+                dataset: names.join(", "),
+                reason: "only one particle type per file is supported: PartType0 (gas) or \
+                         PartType1 (collisionless bodies)"
+                    .into(),
+            });
+        }
+    };
     let meta = SnapshotMeta {
         time,
         step,
@@ -623,22 +655,29 @@ pub fn read_snapshot<const D: usize>(
         box_max,
         periodic,
         parameters,
+        kind: kind.unwrap_or(ParticleKind::Gas),
     };
-
-    let header_count = counts.as_ref().and_then(|c| c.first().copied());
-    if !file.link_exists("PartType0") {
-        if header_count.unwrap_or(0) == 0 {
-            return Ok((Particles::default(), meta));
-        }
+    let Some(kind) = kind else {
+        return Ok((Particles::default(), meta));
+    };
+    let group_name = kind.group();
+    let header_count = counts
+        .as_ref()
+        .and_then(|c| c.get(kind.gadget_type()).copied());
+    if !file.link_exists(group_name) {
         return Err(SnapshotError::MissingDataset {
             path: path.to_owned(),
-            dataset: "PartType0".into(),
+            dataset: group_name.into(),
         });
     }
     let gas = file
-        .group("PartType0")
-        .ctx(path, || "opening group PartType0".into())?;
-    let reader = GasReader { gas: &gas, path };
+        .group(group_name)
+        .ctx(path, || format!("opening group {group_name}"))?;
+    let reader = GasReader {
+        gas: &gas,
+        group: group_name,
+        path,
+    };
 
     let pos = reader
         .vectors::<D>("Coordinates", None)?
@@ -650,7 +689,7 @@ pub fn read_snapshot<const D: usize>(
         return Err(bad_header(
             path,
             "NumPart_ThisFile",
-            format!("says {count} gas particles but PartType0/Coordinates has {n}"),
+            format!("says {count} particles but {group_name}/Coordinates has {n}"),
         ));
     }
     let vel = reader
@@ -661,14 +700,20 @@ pub fn read_snapshot<const D: usize>(
         .ok_or_else(|| reader.missing("ParticleIDs"))?;
     let mass = match reader.values::<f64>("Masses", n)? {
         Some(m) => m,
-        None => match mass_table.as_ref().and_then(|t| t.first().copied()) {
+        None => match mass_table
+            .as_ref()
+            .and_then(|t| t.get(kind.gadget_type()).copied())
+        {
             Some(m) if m > 0.0 => vec![m; n],
             _ => return Err(reader.missing("Masses")),
         },
     };
-    let u = reader
-        .values::<f64>("InternalEnergy", n)?
-        .ok_or_else(|| reader.missing("InternalEnergy"))?;
+    let u = match kind {
+        ParticleKind::Gas => reader
+            .values::<f64>("InternalEnergy", n)?
+            .ok_or_else(|| reader.missing("InternalEnergy"))?,
+        ParticleKind::Body => vec![0.0; n],
+    };
     // The required fields are read above; every other declared snapshot field is read if
     // present and otherwise keeps its declared default.
     let mut parts = Particles::<D>::with_len(n);
@@ -839,6 +884,8 @@ fn read_fixed<const N: usize>(attr: &Attribute, ascii: bool) -> hdf5::Result<Str
 
 struct GasReader<'a> {
     gas: &'a Group,
+    /// `PartType0` or `PartType1`, for messages.
+    group: &'a str,
     path: &'a Path,
 }
 
@@ -846,14 +893,14 @@ impl GasReader<'_> {
     fn missing(&self, name: &str) -> SnapshotError {
         SnapshotError::MissingDataset {
             path: self.path.to_owned(),
-            dataset: format!("PartType0/{name}"),
+            dataset: format!("{}/{name}", self.group),
         }
     }
 
     fn bad(&self, name: &str, reason: impl Display) -> SnapshotError {
         SnapshotError::BadDataset {
             path: self.path.to_owned(),
-            dataset: format!("PartType0/{name}"),
+            dataset: format!("{}/{name}", self.group),
             reason: reason.to_string(),
         }
     }
@@ -1072,6 +1119,7 @@ mod tests {
             box_max: [0.5, 0.25, 0.0],
             periodic: [true, false, false],
             parameters: sample_parameters(dimension),
+            kind: ParticleKind::Gas,
         }
     }
 

@@ -66,6 +66,8 @@ pub struct FieldSpec {
     pub checkpoint: bool,
     /// Sent with a particle that moves to another rank (domain decomposition).
     pub exchange: bool,
+    /// Meaningful for gas only: not written for collisionless bodies.
+    pub gas_only: bool,
 }
 
 impl FieldSpec {
@@ -78,6 +80,7 @@ impl FieldSpec {
             units: Units::NONE,
             checkpoint: true,
             exchange: true,
+            gas_only: false,
         }
     }
     /// Written to snapshots as `dataset`.
@@ -87,6 +90,11 @@ impl FieldSpec {
     }
     pub const fn units(mut self, units: Units) -> Self {
         self.units = units;
+        self
+    }
+    /// A gas property (density, internal energy, ...): bodies' snapshots leave it out.
+    pub const fn gas(mut self) -> Self {
+        self.gas_only = true;
         self
     }
     /// Recomputed from the others on the receiving rank: not exchanged (still checkpointed,

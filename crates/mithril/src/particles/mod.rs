@@ -11,6 +11,33 @@ pub use field::{FieldSet, FieldSpec, Units};
 
 use crate::math::Vector;
 
+/// What the particles of a store are: gas (SPH or another hydro scheme) or collisionless
+/// bodies moved by gravity alone; stars and sinks will be a third kind.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ParticleKind {
+    #[default]
+    Gas,
+    Body,
+}
+
+impl ParticleKind {
+    /// The GADGET particle type: 0 for gas, 1 for collisionless bodies.
+    pub fn gadget_type(self) -> usize {
+        match self {
+            ParticleKind::Gas => 0,
+            ParticleKind::Body => 1,
+        }
+    }
+
+    /// The snapshot group, `PartType0` or `PartType1`.
+    pub fn group(self) -> &'static str {
+        match self {
+            ParticleKind::Gas => "PartType0",
+            ParticleKind::Body => "PartType1",
+        }
+    }
+}
+
 crate::field_set! {
     /// Particles in `D` dimensions: the state every scheme and the engine use, and the field
     /// sets the hydro scheme, the viscosity and gravity declare (`sph`, `visc`, `gravity`).
@@ -26,20 +53,20 @@ crate::field_set! {
         /// Total acceleration (hydro + gravity) at the last force evaluation.
         acc: Vector<D> = Vector::zero() => snapshot("Acceleration"), units(Units::ACCELERATION);
         /// Smoothing length h (the kernel support is `Kernel::SUPPORT * h`).
-        h: f64 = 0.0 => snapshot("SmoothingLength"), units(Units::LENGTH);
+        h: f64 = 0.0 => snapshot("SmoothingLength"), units(Units::LENGTH), gas();
         /// Mass density.
-        rho: f64 = 0.0 => snapshot("Density"), units(Units::DENSITY);
+        rho: f64 = 0.0 => snapshot("Density"), units(Units::DENSITY), gas();
         /// Specific internal energy u.
-        u: f64 = 0.0 => snapshot("InternalEnergy"), units(Units::SPECIFIC_ENERGY);
+        u: f64 = 0.0 => snapshot("InternalEnergy"), units(Units::SPECIFIC_ENERGY), gas();
         /// du/dt at the last force evaluation.
-        du_dt: f64 = 0.0 => snapshot("InternalEnergyRate"), units(Units::SPECIFIC_ENERGY_RATE);
+        du_dt: f64 = 0.0 => snapshot("InternalEnergyRate"), units(Units::SPECIFIC_ENERGY_RATE), gas();
         /// Pressure.
-        pressure: f64 = 0.0 => snapshot("Pressure"), units(Units::PRESSURE), local();
+        pressure: f64 = 0.0 => snapshot("Pressure"), units(Units::PRESSURE), local(), gas();
         /// Sound speed.
-        sound_speed: f64 = 0.0 => snapshot("SoundSpeed"), units(Units::VELOCITY), local();
+        sound_speed: f64 = 0.0 => snapshot("SoundSpeed"), units(Units::VELOCITY), local(), gas();
         /// SPH velocity divergence, for timesteps and viscosity switches (the corrected-gradient
         /// estimate tr(D T^-1) when the viscosity switch computes the velocity gradient).
-        div_v: f64 = 0.0 => snapshot("VelocityDivergence"), units(Units::INVERSE_TIME);
+        div_v: f64 = 0.0 => snapshot("VelocityDivergence"), units(Units::INVERSE_TIME), gas();
         /// Largest pairwise signal velocity seen in the last force loop (timestep criterion).
         v_signal: f64 = 0.0 => units(Units::VELOCITY);
     }

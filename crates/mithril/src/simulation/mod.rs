@@ -938,6 +938,11 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             box_max,
             periodic,
             parameters: self.params.to_toml_table(),
+            kind: if S::ACTIVE {
+                crate::particles::ParticleKind::Gas
+            } else {
+                crate::particles::ParticleKind::Body
+            },
         };
         write_snapshot(path, &self.parts, &meta)?;
         Ok(())
