@@ -168,6 +168,29 @@ impl<const D: usize> Boundary<D> {
         d
     }
 
+    /// As `apply`, for a particle carrying an acceleration (and optionally one more vector, as
+    /// a predictor's saved a_n): both are flipped on every axis where a wall reversed the
+    /// velocity, so the rest of the step continues in the reflected frame.
+    #[inline]
+    pub fn apply_reflecting(
+        &self,
+        pos: &mut Vector<D>,
+        vel: &mut Vector<D>,
+        acc: &mut Vector<D>,
+        mut extra: Option<&mut Vector<D>>,
+    ) {
+        let before = *vel;
+        self.apply(pos, vel);
+        for k in 0..D {
+            if vel[k] != before[k] {
+                acc[k] = -acc[k];
+                if let Some(e) = extra.as_deref_mut() {
+                    e[k] = -e[k];
+                }
+            }
+        }
+    }
+
     /// Puts a particle that left the box back: wrapped on periodic axes, reflected (position and
     /// velocity) at mirror walls. Open axes are untouched.
     #[inline]

@@ -148,6 +148,7 @@ pub fn courant_timestep<const D: usize>(courant: f64, p: &Particles<D>, i: usize
 pub mod collisionless;
 pub mod gradh_sph;
 pub mod pressure_entropy_sph;
+pub mod sph_common;
 
 use crate::kernel::Kernel;
 use crate::math::{Matrix, Vector};

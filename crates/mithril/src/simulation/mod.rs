@@ -832,13 +832,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                 }
                 continue;
             }
-            let mut dt = self.timestep();
-            // Land exactly on output times; avoid a sliver of a step just before them.
-            if dt >= target * (1.0 - 1e-9) {
-                dt = target;
-            } else if dt > 0.5 * target {
-                dt = 0.5 * target;
-            }
+            let dt = crate::time::land_on_output(self.timestep(), target);
             if !(dt > 0.0) {
                 return Err(Error::Physics {
                     message: format!("timestep collapsed to {dt:e}"),

@@ -232,15 +232,12 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                 .fold((f64::INFINITY, 0.0f64), |(lo, hi), &d| {
                     (lo.min(d), hi.max(d))
                 });
-            let mut top = (lo * (1u64 << deepest) as f64)
-                .min(hi)
-                .min(self.params.time.dt_max);
-            // Land exactly on output times; avoid a sliver of a cycle just before them.
-            if top >= target * (1.0 - 1e-9) {
-                top = target;
-            } else if top > 0.5 * target {
-                top = 0.5 * target;
-            }
+            let top = super::land_on_output(
+                (lo * (1u64 << deepest) as f64)
+                    .min(hi)
+                    .min(self.params.time.dt_max),
+                target,
+            );
             if !(top > 0.0 && top.is_finite()) {
                 return Err(Error::Physics {
                     message: format!("timestep collapsed to {top:e}"),
@@ -331,13 +328,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                     // Continuity: d ln rho / dt = -div v.
                     p.rho[i] *= (-p.div_v[i] * dt_drift).exp();
                 }
-                let before = vh;
-                b.apply(&mut p.pos[i], &mut vh);
-                for k in 0..D {
-                    if vh[k] != before[k] {
-                        p.acc[i][k] = -p.acc[i][k];
-                    }
-                }
+                b.apply_reflecting(&mut p.pos[i], &mut vh, &mut p.acc[i], None);
                 self.half.vel_half[i] = vh;
                 // Predicted to the new time: v = v_{1/2} + a (t - t_mid).
                 let since_mid = (next as f64
@@ -451,13 +442,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                 // The drift so far, redone with the corrected half-step velocity.
                 let mut vh = self.half.vel_half[i];
                 p.pos[i] += dv * elapsed;
-                let before = vh;
-                b.apply(&mut p.pos[i], &mut vh);
-                for k in 0..D {
-                    if vh[k] != before[k] {
-                        p.acc[i][k] = -p.acc[i][k];
-                    }
-                }
+                b.apply_reflecting(&mut p.pos[i], &mut vh, &mut p.acc[i], None);
                 self.half.vel_half[i] = vh;
                 st.slots.t_end[i] = new_end;
                 st.woken += 1;

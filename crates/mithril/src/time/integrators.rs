@@ -28,29 +28,6 @@ crate::field_set! {
     }
 }
 
-/// Reflects `x` (and `v`) at the walls and flips `acc` and `extra` on every axis where `v`
-/// changed sign.
-#[inline]
-fn apply_boundary<const D: usize>(
-    b: &crate::boundary::Boundary<D>,
-    x: &mut Vector<D>,
-    v: &mut Vector<D>,
-    acc: &mut Vector<D>,
-    extra: Option<&mut Vector<D>>,
-) {
-    let before = *v;
-    b.apply(x, v);
-    let mut extra = extra;
-    for k in 0..D {
-        if v[k] != before[k] {
-            acc[k] = -acc[k];
-            if let Some(e) = extra.as_deref_mut() {
-                e[k] = -e[k];
-            }
-        }
-    }
-}
-
 impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     /// Kick-drift-kick leapfrog (Quinn et al. 1997; Springel 2005 sec. 4):
     ///   v_{n+1/2} = v_n + a_n dt/2,   x_{n+1} = x_n + v_{n+1/2} dt,
@@ -70,7 +47,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             // Predicted h from dh/dt = h div v / D (continuity with h ~ rho^(-1/D)): the
             // start of the next h-rho solve, a Newton step or two from convergence.
             p.h[i] *= (p.div_v[i] * dt / D as f64).exp();
-            apply_boundary(&b, &mut p.pos[i], &mut vh, &mut p.acc[i], None);
+            b.apply_reflecting(&mut p.pos[i], &mut vh, &mut p.acc[i], None);
             self.half.vel_half[i] = vh;
             p.vel[i] = vh + p.acc[i] * (0.5 * dt);
             if evolve_u {
@@ -111,7 +88,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             let mut v = p.vel[i];
             p.pos[i] += v * (0.5 * dt);
             p.h[i] *= (p.div_v[i] * dt / D as f64).exp();
-            apply_boundary(&b, &mut p.pos[i], &mut v, &mut p.acc[i], None);
+            b.apply_reflecting(&mut p.pos[i], &mut v, &mut p.acc[i], None);
             // v_n and u_n, kept for the kick; the force sees them predicted to the mid-point.
             self.half.vel_half[i] = v;
             self.half.u_half[i] = p.u[i];
@@ -127,7 +104,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         for i in 0..n {
             let mut v = self.half.vel_half[i] + p.acc[i] * dt;
             p.pos[i] += v * (0.5 * dt);
-            apply_boundary(&b, &mut p.pos[i], &mut v, &mut p.acc[i], None);
+            b.apply_reflecting(&mut p.pos[i], &mut v, &mut p.acc[i], None);
             p.vel[i] = v;
             if evolve_u {
                 p.u[i] = self.half.u_half[i] + p.du_dt[i] * dt;
@@ -189,8 +166,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             p.pos[i] += dx;
             p.h[i] *= (p.div_v[i] * dt / D as f64).exp();
             let mut v = p.vel[i] + a * dt;
-            apply_boundary(
-                &b,
+            b.apply_reflecting(
                 &mut p.pos[i],
                 &mut v,
                 &mut p.acc[i],
@@ -221,7 +197,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             };
             p.pos[i] += dx;
             let mut v = p.vel[i] + (a1 - a0) * (0.5 * dt);
-            apply_boundary(&b, &mut p.pos[i], &mut v, &mut p.acc[i], None);
+            b.apply_reflecting(&mut p.pos[i], &mut v, &mut p.acc[i], None);
             p.vel[i] = v;
             if evolve_u {
                 p.u[i] += (p.du_dt[i] - self.du_start[i]) * (0.5 * dt);

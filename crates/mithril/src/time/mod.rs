@@ -14,6 +14,19 @@
 pub mod block;
 pub mod integrators;
 
+/// The step to take towards an output time `target` away when the criteria allow `dt`: all of
+/// `target` when `dt` reaches it (within round-off), half of it when `dt` would leave a sliver
+/// of less than a step before the output, else `dt`. Steps then land exactly on output times.
+pub fn land_on_output(dt: f64, target: f64) -> f64 {
+    if dt >= target * (1.0 - 1e-9) {
+        target
+    } else if dt > 0.5 * target {
+        0.5 * target
+    } else {
+        dt
+    }
+}
+
 use serde::{Deserialize, Serialize};
 
 use crate::config::{Invalid, Section, check};

@@ -172,7 +172,8 @@ mod tests {
     fn gradh_pair_conserves_energy_to_round_off() {
         use crate::eos::Eos;
         use crate::hydro::Hydrodynamics;
-        use crate::hydro::gradh_sph::{ForceAcc, GradhSph};
+        use crate::hydro::gradh_sph::GradhSph;
+        use crate::hydro::sph_common::ForceAcc;
         use crate::kernel::M4;
         use crate::math::Vector;
         use crate::particles::Particles;

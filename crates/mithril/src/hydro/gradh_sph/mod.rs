@@ -11,6 +11,7 @@
 use std::marker::PhantomData;
 
 use crate::eos::Eos;
+use crate::hydro::sph_common::{ForceAcc, PairSide, add_dissipation_and_accumulate};
 use crate::hydro::{DensitySums, Hydrodynamics};
 use crate::kernel::Kernel;
 use crate::math::Vector;
@@ -50,23 +51,10 @@ impl<K: Kernel> GradhSph<K> {
 #[derive(Clone, Copy, Debug)]
 pub struct Packed<const D: usize> {
     pub vel: Vector<D>,
-    pub mass: f64,
-    pub h: f64,
-    pub rho: f64,
     /// P / (Omega rho^2).
     pub pfac: f64,
-    pub sound_speed: f64,
-    pub alpha: f64,
-    /// u and P, for the artificial conductivity.
-    pub u: f64,
-    pub pressure: f64,
-}
-
-#[derive(Clone, Copy, Debug, Default)]
-pub struct ForceAcc<const D: usize> {
-    pub acc: Vector<D>,
-    pub du_dt: f64,
-    pub v_signal: f64,
+    /// What the dissipative terms read (`hydro::sph_common`).
+    pub side: PairSide,
 }
 
 impl<K: Kernel, const D: usize> Hydrodynamics<D> for GradhSph<K> {
@@ -89,14 +77,16 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for GradhSph<K> {
         let rho = p.rho[j];
         Packed {
             vel: p.vel[j],
-            mass: p.mass[j],
-            h: p.h[j],
-            rho,
             pfac: p.pressure[j] / (p.sph.omega[j] * rho * rho),
-            sound_speed: p.sound_speed[j],
-            alpha: p.visc.alpha[j],
-            u: p.u[j],
-            pressure: p.pressure[j],
+            side: PairSide {
+                mass: p.mass[j],
+                h: p.h[j],
+                rho,
+                sound_speed: p.sound_speed[j],
+                alpha: p.visc.alpha[j],
+                u: p.u[j],
+                pressure: p.pressure[j],
+            },
         }
     }
 
@@ -114,36 +104,26 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for GradhSph<K> {
         dx: Vector<D>,
         r: f64,
     ) {
-        let gi = K::dw_dr::<D>(r, pi.h);
-        let gj = K::dw_dr::<D>(r, pj.h);
+        let gi = K::dw_dr::<D>(r, pi.side.h);
+        let gj = K::dw_dr::<D>(r, pj.side.h);
         let rinv = 1.0 / r;
         let w = (pi.vel - pj.vel).dot(&dx) * rinv;
-        let mut f = pi.pfac * gi + pj.pfac * gj;
-        let mut du = pi.pfac * w * gi;
-        let g_bar = 0.5 * (gi + gj);
-        let pi_ij = self.viscosity.pi_ij(
-            0.5 * (pi.alpha + pj.alpha),
-            w,
+        // The grad-h pressure terms, with the Omega factors in pfac.
+        let f = pi.pfac * gi + pj.pfac * gj;
+        let du = pi.pfac * w * gi;
+        add_dissipation_and_accumulate(
+            &self.viscosity,
+            &self.conductivity,
+            acc,
+            &pi.side,
+            &pj.side,
+            dx,
             r,
-            pi.sound_speed,
-            pj.sound_speed,
-            0.5 * (pi.rho + pj.rho),
-            0.5 * (pi.h + pj.h),
-        );
-        f += pi_ij * g_bar;
-        du += 0.5 * pi_ij * w * g_bar;
-        // Artificial conductivity (Price 2008 eq. 28; Wadsley et al. 2008): conductivity.rs.
-        let rho_bar = 0.5 * (pi.rho + pj.rho);
-        du += self
-            .conductivity
-            .du_dt(pi.u, pj.u, pi.pressure, pj.pressure, w, rho_bar, g_bar);
-        acc.acc -= dx * (pj.mass * f * rinv);
-        acc.du_dt += pj.mass * du;
-        acc.v_signal = acc.v_signal.max(self.viscosity.signal_velocity(
             w,
-            pi.sound_speed,
-            pj.sound_speed,
-        ));
+            0.5 * (gi + gj),
+            f,
+            du,
+        );
     }
 
     fn predicted(&self, p: &mut Particles<D>, i: usize) {

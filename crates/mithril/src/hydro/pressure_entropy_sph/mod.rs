@@ -23,6 +23,7 @@
 use std::marker::PhantomData;
 
 use crate::eos::Eos;
+use crate::hydro::sph_common::{ForceAcc, PairSide, add_dissipation_and_accumulate};
 use crate::hydro::{DensitySums, Hydrodynamics, SmoothingFrom};
 use crate::kernel::Kernel;
 use crate::math::Vector;
@@ -77,26 +78,14 @@ impl<K: Kernel> PressureEntropySph<K> {
 #[derive(Clone, Copy, Debug)]
 pub struct Packed<const D: usize> {
     pub vel: Vector<D>,
-    pub mass: f64,
-    pub h: f64,
-    pub rho: f64,
-    pub u: f64,
     /// The pair coefficient of this particle is c_i(u_j) = a u_j - b = (gamma-1)^2 u_i u_j
     /// f_ij / P_i (Hopkins 2013 eqs. 8-9, pressure-energy weights), with pfac = (gamma-1)^2
     /// u / P and the grad-h factor of `finish_density`: a = pfac, b = pfac q for h from the
     /// density (f_ij = 1 - q_i / u_j); a = pfac / Omega_y, b = 0 for h from the pressure.
     pub a: f64,
     pub b: f64,
-    pub sound_speed: f64,
-    pub alpha: f64,
-    pub pressure: f64,
-}
-
-#[derive(Clone, Copy, Debug, Default)]
-pub struct ForceAcc<const D: usize> {
-    pub acc: Vector<D>,
-    pub du_dt: f64,
-    pub v_signal: f64,
+    /// What the dissipative terms read (`hydro::sph_common`); `side.u` is u_j above.
+    pub side: PairSide,
 }
 
 impl<K: Kernel, const D: usize> Hydrodynamics<D> for PressureEntropySph<K> {
@@ -147,15 +136,17 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for PressureEntropySph<K> {
         };
         Packed {
             vel: p.vel[j],
-            mass: p.mass[j],
-            h: p.h[j],
-            rho: p.rho[j],
-            u,
             a,
             b,
-            sound_speed: p.sound_speed[j],
-            alpha: p.visc.alpha[j],
-            pressure,
+            side: PairSide {
+                mass: p.mass[j],
+                h: p.h[j],
+                rho: p.rho[j],
+                sound_speed: p.sound_speed[j],
+                alpha: p.visc.alpha[j],
+                u,
+                pressure,
+            },
         }
     }
 
@@ -173,39 +164,28 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for PressureEntropySph<K> {
         dx: Vector<D>,
         r: f64,
     ) {
-        let gi = K::dw_dr::<D>(r, pi.h);
-        let gj = K::dw_dr::<D>(r, pj.h);
+        let gi = K::dw_dr::<D>(r, pi.side.h);
+        let gj = K::dw_dr::<D>(r, pj.side.h);
         let rinv = 1.0 / r;
         let w = (pi.vel - pj.vel).dot(&dx) * rinv;
         // (gamma-1)^2 u_i u_j f_ij / P_i (Hopkins 2013 eqs. 8-9): see `Packed::a`.
-        let ci = pi.a * pj.u - pi.b;
-        let cj = pj.a * pi.u - pj.b;
-        let mut f = ci * gi + cj * gj;
-        let mut du = ci * w * gi;
-        let g_bar = 0.5 * (gi + gj);
-        let rho_bar = 0.5 * (pi.rho + pj.rho);
-        let pi_ij = self.viscosity.pi_ij(
-            0.5 * (pi.alpha + pj.alpha),
-            w,
+        let ci = pi.a * pj.side.u - pi.b;
+        let cj = pj.a * pi.side.u - pj.b;
+        let f = ci * gi + cj * gj;
+        let du = ci * w * gi;
+        add_dissipation_and_accumulate(
+            &self.viscosity,
+            &self.conductivity,
+            acc,
+            &pi.side,
+            &pj.side,
+            dx,
             r,
-            pi.sound_speed,
-            pj.sound_speed,
-            rho_bar,
-            0.5 * (pi.h + pj.h),
-        );
-        f += pi_ij * g_bar;
-        du += 0.5 * pi_ij * w * g_bar;
-        // Artificial conductivity (Price 2008 eq. 28; Wadsley et al. 2008): conductivity.rs.
-        du += self
-            .conductivity
-            .du_dt(pi.u, pj.u, pi.pressure, pj.pressure, w, rho_bar, g_bar);
-        acc.acc -= dx * (pj.mass * f * rinv);
-        acc.du_dt += pj.mass * du;
-        acc.v_signal = acc.v_signal.max(self.viscosity.signal_velocity(
             w,
-            pi.sound_speed,
-            pj.sound_speed,
-        ));
+            0.5 * (gi + gj),
+            f,
+            du,
+        );
     }
 
     /// A predicted (inactive, block-timestep) neighbour: its sound speed follows the predicted
