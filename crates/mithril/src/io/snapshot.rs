@@ -621,32 +621,7 @@ pub fn read_snapshot<const D: usize>(
         toml::Table::new()
     };
 
-    // One particle kind per file: gas or collisionless bodies. Any other type present is an
-    // error that names it, never silently dropped.
-    let present: Vec<usize> = (0..N_TYPES)
-        .filter(|t| {
-            file.link_exists(&format!("PartType{t}"))
-                || counts
-                    .as_ref()
-                    .and_then(|c| c.get(*t))
-                    .is_some_and(|&c| c > 0)
-        })
-        .collect();
-    let kind = match present[..] {
-        [] => None,
-        [0] => Some(ParticleKind::Gas),
-        [1] => Some(ParticleKind::Body),
-        _ => {
-            let names: Vec<String> = present.iter().map(|t| format!("PartType{t}")).collect();
-            return Err(SnapshotError::BadDataset {
-                path: path.to_owned(),
-                dataset: names.join(", "),
-                reason: "only one particle type per file is supported: PartType0 (gas) or \
-                         PartType1 (collisionless bodies)"
-                    .into(),
-            });
-        }
-    };
+    let kind = particle_kind(&file, path, counts.as_deref())?;
     let meta = SnapshotMeta {
         time,
         step,
@@ -729,12 +704,54 @@ pub fn read_snapshot<const D: usize>(
         "Velocities",
         "InternalEnergy",
     ];
+    read_declared_fields(&reader, &mut parts, &REQUIRED)?;
+    Ok((parts, meta))
+}
+
+/// The one particle kind a file holds (`None`: no particles): gas or collisionless bodies. Any
+/// other type present is an error that names it, never silently dropped.
+fn particle_kind(
+    file: &hdf5::File,
+    path: &Path,
+    counts: Option<&[u64]>,
+) -> Result<Option<ParticleKind>, SnapshotError> {
+    let present: Vec<usize> = (0..N_TYPES)
+        .filter(|t| {
+            file.link_exists(&format!("PartType{t}"))
+                || counts.and_then(|c| c.get(*t)).is_some_and(|&c| c > 0)
+        })
+        .collect();
+    match present[..] {
+        [] => Ok(None),
+        [0] => Ok(Some(ParticleKind::Gas)),
+        [1] => Ok(Some(ParticleKind::Body)),
+        _ => {
+            let names: Vec<String> = present.iter().map(|t| format!("PartType{t}")).collect();
+            Err(SnapshotError::BadDataset {
+                path: path.to_owned(),
+                dataset: names.join(", "),
+                reason: "only one particle type per file is supported: PartType0 (gas) or \
+                         PartType1 (collisionless bodies)"
+                    .into(),
+            })
+        }
+    }
+}
+
+/// Fills every declared snapshot field of `parts` except the `required` ones (read already)
+/// from the file where present; the others keep their declared defaults.
+fn read_declared_fields<const D: usize>(
+    reader: &GasReader<'_>,
+    parts: &mut Particles<D>,
+    required: &[&str],
+) -> Result<(), SnapshotError> {
+    let n = parts.len();
     let mut result = Ok(());
     parts.columns_mut(&mut |spec, column| {
         let Some(name) = spec.snapshot else {
             return;
         };
-        if result.is_err() || REQUIRED.contains(&name) {
+        if result.is_err() || required.contains(&name) {
             return;
         }
         result = match column {
@@ -750,8 +767,7 @@ pub fn read_snapshot<const D: usize>(
         }
         .map(|_| ());
     });
-    result?;
-    Ok((parts, meta))
+    result
 }
 
 fn bad_header(path: &Path, attribute: &str, reason: String) -> SnapshotError {
