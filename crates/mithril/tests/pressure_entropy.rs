@@ -18,12 +18,9 @@ fn build_with<const D: usize, K: Kernel>(
     text: &str,
     sets: &[&str],
 ) -> Simulation<D, PressureEntropySph<K>> {
-    let mut all: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    all.push(format!("output.dir=\"{}\"", common::out_dir(name)));
-    all.push("hydro.scheme=\"pressure_entropy_sph\"".into());
-    let params = Parameters::from_toml_str(text, name, &all).expect("valid test parameters");
-    let scheme = pressure_entropy_scheme::<K>(&params);
-    Simulation::<D, _>::new(params, scheme).expect("initial conditions")
+    let mut all = sets.to_vec();
+    all.push("hydro.scheme=\"pressure_entropy_sph\"");
+    common::build_with::<D, PressureEntropySph<K>>(name, text, &all)
 }
 
 /// `build_with` the M4 kernel.

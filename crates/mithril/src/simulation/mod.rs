@@ -307,22 +307,20 @@ fn build_with<const D: usize, K: Kernel>(
     start: Start,
 ) -> Result<Box<dyn DynSimulation<D>>> {
     Ok(match params.hydro.scheme {
-        SchemeKind::GradhSph => {
-            let scheme = gradh_scheme::<K>(&params);
-            Box::new(Simulation::<D, GradhSph<K>>::start(params, scheme, start)?)
-        }
+        SchemeKind::GradhSph => Box::new(start_with::<D, GradhSph<K>>(params, start)?),
         SchemeKind::PressureEntropySph => {
-            let scheme = pressure_entropy_scheme::<K>(&params);
-            Box::new(Simulation::<D, PressureEntropySph<K>>::start(
-                params, scheme, start,
-            )?)
+            Box::new(start_with::<D, PressureEntropySph<K>>(params, start)?)
         }
-        SchemeKind::None => Box::new(Simulation::<D, Collisionless<K>>::start(
-            params,
-            Collisionless::default(),
-            start,
-        )?),
+        SchemeKind::None => Box::new(start_with::<D, Collisionless<K>>(params, start)?),
     })
+}
+
+fn start_with<const D: usize, S: Hydrodynamics<D> + FromParameters>(
+    params: Validated<Parameters>,
+    start: Start,
+) -> Result<Simulation<D, S>> {
+    let scheme = S::from_parameters(&params);
+    Simulation::start(params, scheme, start)
 }
 
 /// The grad-h SPH scheme configured by a parameter set.
@@ -344,6 +342,30 @@ pub fn pressure_entropy_scheme<K: Kernel>(params: &Parameters) -> PressureEntrop
     )
     .with_conductivity(Conductivity::new(&params.conductivity))
     .with_h_from(params.hydro.h_from)
+}
+
+/// A scheme as a parameter set configures it: what `build` instantiates for
+/// `hydro.scheme`, and what generic callers (the tests' helpers) use to build any scheme.
+pub trait FromParameters: Sized {
+    fn from_parameters(params: &Parameters) -> Self;
+}
+
+impl<K: Kernel> FromParameters for GradhSph<K> {
+    fn from_parameters(params: &Parameters) -> Self {
+        gradh_scheme(params)
+    }
+}
+
+impl<K: Kernel> FromParameters for PressureEntropySph<K> {
+    fn from_parameters(params: &Parameters) -> Self {
+        pressure_entropy_scheme(params)
+    }
+}
+
+impl<K: Kernel> FromParameters for Collisionless<K> {
+    fn from_parameters(_: &Parameters) -> Self {
+        Collisionless::default()
+    }
 }
 
 fn io_err(context: String) -> impl FnOnce(std::io::Error) -> Error {

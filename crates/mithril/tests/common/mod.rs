@@ -2,10 +2,11 @@
 
 #![allow(dead_code)]
 
+use mithril::hydro::Hydrodynamics;
 use mithril::hydro::gradh_sph::GradhSph;
 use mithril::io::params::Parameters;
 use mithril::kernel::M4;
-use mithril::simulation::{RunSummary, Silent, Simulation, gradh_scheme};
+use mithril::simulation::{FromParameters, RunSummary, Silent, Simulation};
 
 /// A fresh output folder for test `name` under the system temp dir.
 pub fn out_dir(name: &str) -> String {
@@ -19,24 +20,43 @@ pub fn out_dir_path(name: &str) -> std::path::PathBuf {
     std::env::temp_dir().join("mithril-tests").join(name)
 }
 
-/// Parses `text` with `sets` overrides (plus a private output folder) and sets up the run.
-pub fn build<const D: usize>(name: &str, text: &str, sets: &[&str]) -> Simulation<D, GradhSph<M4>> {
+/// Parses `text` with `sets` overrides (plus a private output folder) and sets up the run
+/// with scheme `S` (which `hydro.scheme` and `hydro.kernel` in `text` or `sets` must name).
+pub fn build_with<const D: usize, S: Hydrodynamics<D> + FromParameters>(
+    name: &str,
+    text: &str,
+    sets: &[&str],
+) -> Simulation<D, S> {
     let mut all: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     all.push(format!("output.dir=\"{}\"", out_dir(name)));
     let params = Parameters::from_toml_str(text, name, &all).expect("valid test parameters");
-    let scheme = gradh_scheme::<M4>(&params);
-    Simulation::<D, _>::new(params, scheme).expect("initial conditions")
+    let scheme = S::from_parameters(&params);
+    Simulation::<D, S>::new(params, scheme).expect("initial conditions")
 }
 
-/// As `build`, then runs to t_end.
+/// As `build_with`, then runs to t_end.
+pub fn run_with<const D: usize, S: Hydrodynamics<D> + FromParameters>(
+    name: &str,
+    text: &str,
+    sets: &[&str],
+) -> (Simulation<D, S>, RunSummary) {
+    let mut sim = build_with::<D, S>(name, text, sets);
+    let summary = sim.run(&mut Silent).expect("run completes");
+    (sim, summary)
+}
+
+/// `build_with` for grad-h SPH with the M4 kernel (the default scheme).
+pub fn build<const D: usize>(name: &str, text: &str, sets: &[&str]) -> Simulation<D, GradhSph<M4>> {
+    build_with::<D, GradhSph<M4>>(name, text, sets)
+}
+
+/// `run_with` for grad-h SPH with the M4 kernel (the default scheme).
 pub fn run<const D: usize>(
     name: &str,
     text: &str,
     sets: &[&str],
 ) -> (Simulation<D, GradhSph<M4>>, RunSummary) {
-    let mut sim = build::<D>(name, text, sets);
-    let summary = sim.run(&mut Silent).expect("run completes");
-    (sim, summary)
+    run_with::<D, GradhSph<M4>>(name, text, sets)
 }
 
 /// Relative change of total energy over a run.
@@ -81,11 +101,5 @@ pub fn run_k<const D: usize, K: mithril::kernel::Kernel>(
     text: &str,
     sets: &[&str],
 ) -> (Simulation<D, GradhSph<K>>, RunSummary) {
-    let mut all: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    all.push(format!("output.dir=\"{}\"", out_dir(name)));
-    let params = Parameters::from_toml_str(text, name, &all).expect("valid test parameters");
-    let scheme = gradh_scheme::<K>(&params);
-    let mut sim = Simulation::<D, _>::new(params, scheme).expect("initial conditions");
-    let summary = sim.run(&mut Silent).expect("run completes");
-    (sim, summary)
+    run_with::<D, GradhSph<K>>(name, text, sets)
 }
