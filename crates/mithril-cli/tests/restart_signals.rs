@@ -182,13 +182,28 @@ fn sigkill_at_random_moments_loses_at_most_one_checkpoint_interval() {
         check_resume(logged_at_restart, &err, &format!("run {kill}"));
         let logged = last_logged_time(&cut);
         eprintln!("kill {kill} after {wait} ms: conserved.csv reached t = {logged}");
-        logged_at_restart = Some(logged);
         if code == Some(0) {
             // It finished before the kill; the restart below has nothing left to do but
             // must still leave the same files.
             eprintln!("run {kill} finished before its kill");
         }
-        child = restart(&cut);
+        let has_checkpoint = std::fs::read_dir(&cut)
+            .map(|d| {
+                d.filter_map(|e| e.ok())
+                    .any(|e| e.path().extension().is_some_and(|x| x == "ckpt"))
+            })
+            .unwrap_or(false);
+        if has_checkpoint {
+            logged_at_restart = Some(logged);
+            child = restart(&cut);
+        } else {
+            // Killed while setting up, before the checkpoint at the start: nothing to lose,
+            // the job starts again.
+            eprintln!("kill {kill} came before the first checkpoint: starting again");
+            assert_eq!(logged, 0.0, "steps were logged but no checkpoint written");
+            logged_at_restart = None;
+            child = start(&cut);
+        }
     }
     let (code, err) = finish(child);
     assert_eq!(code, Some(0), "{err}");

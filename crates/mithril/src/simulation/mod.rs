@@ -815,6 +815,12 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                 self.write_due_snapshot()?;
                 let c = Conserved::of(&self.parts);
                 self.checkpoints.initial = Some(c);
+                // A first checkpoint at the start, so that `--restart` works for a run killed
+                // before its first regular one (a resubmitted batch job needs no special case).
+                let out = &self.params.output;
+                if out.checkpoint_interval > 0.0 || out.checkpoint_dt.is_some() {
+                    self.write_checkpoint()?;
+                }
                 c
             }
         };
@@ -922,12 +928,16 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         self.next_snapshot as f64 * self.params.output.snapshot_dt
     }
 
+    /// Writes the next numbered snapshot, and flushes `conserved.csv` with it (so the log on
+    /// disk always reaches at least the newest snapshot).
     fn write_snapshot_now(&mut self) -> Result<()> {
         let path = snapshot_path(&self.out_dir, self.snapshots.len());
         self.write_snapshot_to(&path)?;
         self.snapshots.push(path);
         self.last_snapshot_step = Some(self.step);
-        Ok(())
+        self.log
+            .flush()
+            .map_err(io_err("cannot write conserved.csv".into()))
     }
 
     /// Writes the current state to `path` (atomically).
