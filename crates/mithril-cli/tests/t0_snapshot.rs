@@ -1,6 +1,7 @@
 //! `mithril run EXAMPLE --set simulation.t_end=0` writes exactly one snapshot, the t = 0 state,
 //! with the gravitational `Acceleration` and `Potential` datasets filled in; checked with h5py
-//! for the self-gravitating gas example (Evrard) and the collisionless one (Plummer).
+//! for the self-gravitating gas example (Evrard, `PartType0`) and the collisionless one
+//! (Plummer, `PartType1`, without the gas fields).
 //!
 //! Python is `.venv` at the workspace root (made by `scripts/setup`), or `MITHRIL_PYTHON`.
 
@@ -28,20 +29,24 @@ fn python() -> PathBuf {
 /// Reads the snapshot and the first `conserved.csv` row; prints one line of numbers and exits
 /// non-zero if a check fails. Arguments: output folder, requested particle count (lattice ICs
 /// hold the nearest whole number of lattice shells, within 3%), expected W or "none", tolerance
-/// on W.
+/// on W, GADGET particle type (0 gas, 1 bodies).
 const CHECK: &str = r#"
 import sys, csv
 import numpy as np, h5py
 out, n_requested = sys.argv[1], int(sys.argv[2])
 w_expect = None if sys.argv[3] == "none" else float(sys.argv[3])
 w_tol = float(sys.argv[4])
+ptype = int(sys.argv[5])
 f = h5py.File(out + "/snapshot_0000.hdf5", "r")
 assert f["Header"].attrs["Time"] == 0.0, f["Header"].attrs["Time"]
-g = f["PartType0"]
+assert [k for k in f if k.startswith("PartType")] == [f"PartType{ptype}"], list(f)
+g = f[f"PartType{ptype}"]
+if ptype == 1:
+    assert not {"Density", "InternalEnergy", "SmoothingLength"} & set(g), list(g)
 x, m = g["Coordinates"][:], g["Masses"][:]
 n = len(m)
 assert abs(n / n_requested - 1) < 0.03, (n, n_requested)
-assert f["Header"].attrs["NumPart_ThisFile"][0] == n
+assert f["Header"].attrs["NumPart_ThisFile"][ptype] == n
 a, phi = g["Acceleration"][:], g["Potential"][:]
 v = g["Velocities"][:]
 assert x.shape == (n, 3) and a.shape == (n, 3) and phi.shape == (n,), (x.shape, a.shape, phi.shape)
@@ -67,7 +72,7 @@ print("t0_snapshot: OK")
 "#;
 
 /// Runs `examples/{example}.toml` with t_end = 0 at `particles` and checks the single snapshot.
-fn check(example: &str, particles: usize, w_expect: Option<f64>, w_tol: f64) {
+fn check(example: &str, particles: usize, w_expect: Option<f64>, w_tol: f64, ptype: u8) {
     let out = std::env::temp_dir().join(format!("mithril-t0-{example}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let params = workspace_root().join(format!("examples/{example}.toml"));
@@ -101,6 +106,7 @@ fn check(example: &str, particles: usize, w_expect: Option<f64>, w_tol: f64) {
         .arg(particles.to_string())
         .arg(&w)
         .arg(w_tol.to_string())
+        .arg(ptype.to_string())
         .output()
         .unwrap_or_else(|e| panic!("cannot run {}: {e}", python.display()));
     let stdout = String::from_utf8_lossy(&result.stdout);
@@ -117,12 +123,12 @@ fn check(example: &str, particles: usize, w_expect: Option<f64>, w_tol: f64) {
 /// (measured -0.661 at this N: softening and the discrete cusp make it 0.8% less bound).
 #[test]
 fn evrard_t0_snapshot_has_gravity() {
-    check("evrard", 2000, Some(-2.0 / 3.0), 0.02);
+    check("evrard", 2000, Some(-2.0 / 3.0), 0.02, 0);
 }
 
 /// Plummer sphere of bodies, N = 2000: W consistent with conserved.csv and the sampled
 /// velocities virialised, 2K/|W| within 10% of 1 (sampling noise ~ N^-1/2 ~ 2%).
 #[test]
 fn plummer_t0_snapshot_has_gravity() {
-    check("plummer", 2000, None, 0.0);
+    check("plummer", 2000, None, 0.0, 1);
 }
