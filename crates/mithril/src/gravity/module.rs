@@ -74,7 +74,7 @@ impl<const D: usize, L: PairLaw + Send> PhysicsModule<D> for SelfGravity<L> {
     fn report(&self) -> String {
         let s = &self.stats;
         format!(
-            "gravity: {} cell and {} particle interactions; moments {:.3} s, walk {:.3} s, Ewald {:.3} s",
+            "{} cell and {} particle interactions; moments {:.3} s, walk {:.3} s, Ewald {:.3} s",
             s.cell_interactions,
             s.particle_interactions,
             s.seconds_moments,

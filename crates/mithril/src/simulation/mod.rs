@@ -246,7 +246,6 @@ fn run_from(
 pub trait DynSimulation<const D: usize> {
     fn parts(&self) -> &Particles<D>;
     fn time(&self) -> f64;
-    fn step(&self) -> u64;
     fn run(&mut self, monitor: &mut dyn Monitor) -> Result<RunSummary>;
     fn timestep(&self) -> f64;
     fn advance(&mut self, dt: f64) -> Result<()>;
@@ -259,9 +258,6 @@ impl<const D: usize, S: Hydrodynamics<D>> DynSimulation<D> for Simulation<D, S> 
     }
     fn time(&self) -> f64 {
         self.time
-    }
-    fn step(&self) -> u64 {
-        self.step
     }
     fn run(&mut self, monitor: &mut dyn Monitor) -> Result<RunSummary> {
         Simulation::run(self, monitor)
@@ -894,6 +890,12 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         self.log
             .flush()
             .map_err(io_err("cannot write conserved.csv".into()))?;
+        for m in &self.modules {
+            let report = m.report();
+            if !report.is_empty() {
+                monitor.log(&format!("{}: last evaluation: {report}", m.name()));
+            }
+        }
         monitor.finish();
         Ok(self.summary(initial, None))
     }
