@@ -127,8 +127,9 @@ def check_with_yt(path, data):
     ds = yt.load(path)
     cls = type(ds).__name__
     check(
-        cls == "GadgetHDF5Dataset" and ds.dataset_type == "gadget_hdf5",
-        f"yt identified the file as {cls} ({ds.dataset_type}), expected GadgetHDF5Dataset",
+        cls == "MithrilDataset" and ds.dataset_type == "gadget_hdf5",
+        f"yt identified the file as {cls} ({ds.dataset_type}), expected MithrilDataset "
+        "(python/yt_mithril, installed by scripts/setup)",
     )
     pos = ds.r["PartType0", "particle_position"].to("code_length").d
     count = data["pos"].shape[0]
@@ -142,8 +143,21 @@ def check_with_yt(path, data):
     check(np.array_equal(ids, data["ids"]), "particle_index differs from ParticleIDs")
     check_close("current_time", float(ds.current_time.to("code_time")), data["time"])
 
-    # With the header's bounding box the domain is the simulation box, and a region covering
-    # it holds every particle.
+    # With no arguments the domain is the simulation box (widened on open axes), and a region
+    # covering it holds every particle.
+    lo, hi = ds.domain_left_edge.to("code_length").d, ds.domain_right_edge.to("code_length").d
+    for k in range(data["dimension"]):
+        check(
+            lo[k] <= data["box_min"][k] and hi[k] >= data["box_max"][k],
+            f"yt's domain [{lo[k]}, {hi[k]}] on axis {k} does not hold the box "
+            f"[{data['box_min'][k]}, {data['box_max'][k]}]",
+        )
+    region = ds.region(ds.domain_center, ds.domain_left_edge, ds.domain_right_edge)
+    n_region = len(region["PartType0", "particle_mass"])
+    check(n_region == count, f"region over yt's domain holds {n_region} particles, expected {count}")
+
+    # With the header's bounding box given explicitly the domain is that box, and a region
+    # covering it holds every particle.
     bbox = bounding_box(data)
     ds_box = yt.load(path, bounding_box=bbox)
     check_close("domain_left_edge", ds_box.domain_left_edge.to("code_length").d, bbox[:, 0])

@@ -19,9 +19,9 @@ use mithril::boundary::Boundary;
 use mithril::config::Validated;
 use mithril::gravity::solver::{Gravity, PlummerLaw};
 use mithril::gravity::{Mac, Method, Order};
-use mithril::io::params::Parameters;
 use mithril::kernel::M4;
 use mithril::math::Vector;
+use mithril::parameters::Parameters;
 use mithril::simulation::{Simulation, gradh_scheme};
 use mithril::tree::{self, TreeKind};
 
@@ -175,7 +175,7 @@ pub fn run_gravity(sizes: &[usize], leaf_size: usize, fixed_tolerance: Option<f6
     let mut first: Option<(usize, f64, f64)> = None;
     for &n in sizes {
         let params = plummer_params(n)?;
-        let mut parts = mithril::ics::generate::<3>(&params)?;
+        let mut parts = params.initial_particles::<3>()?;
         let eps = params.gravity.softening;
         parts.h.iter_mut().for_each(|h| *h = eps);
         let open = Boundary::<3>::open();

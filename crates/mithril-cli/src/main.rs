@@ -12,7 +12,7 @@ use std::time::Duration;
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use mithril::io::params::Parameters;
+use mithril::parameters::Parameters;
 use mithril::simulation::{self, Monitor};
 
 #[derive(Parser)]
@@ -43,6 +43,10 @@ enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Remove another run's snapshots, checkpoints and conserved.csv from the output
+        /// folder first (as output.overwrite = true); without it such a folder is refused.
+        #[arg(long, conflicts_with = "restart")]
+        overwrite: bool,
         /// No progress bar; only errors are printed.
         #[arg(long, short)]
         quiet: bool,
@@ -177,6 +181,12 @@ impl Monitor for Progress {
 const EXIT_STOPPED: u8 = 3;
 
 fn main() -> ExitCode {
+    mithril::io::provenance::set_build(mithril::io::provenance::Build {
+        git_hash: env!("MITHRIL_GIT_HASH").into(),
+        profile: env!("MITHRIL_PROFILE").into(),
+        target_features: env!("MITHRIL_TARGET_FEATURES").into(),
+        compiler: env!("MITHRIL_COMPILER").into(),
+    });
     match execute(Cli::parse()) {
         Ok(code) => code,
         Err(e) => {
@@ -219,11 +229,15 @@ fn execute(cli: Cli) -> Result<ExitCode> {
         Command::Run {
             params,
             restart,
-            set,
+            mut set,
             threads,
+            overwrite,
             quiet,
         } => {
             set_threads(threads)?;
+            if overwrite {
+                set.push("output.overwrite=true".into());
+            }
             let mut progress = Progress::new(quiet).stop_on_signals()?;
             let summary = match (&params, &restart) {
                 (_, Some(dir)) => simulation::restart(dir, &set, &mut progress)?,

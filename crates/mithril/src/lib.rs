@@ -2,8 +2,9 @@
 //!
 //! The crate is laid out as the step loop reads: `particles` hold the state, `tree` and
 //! `neighbours` are the engine that finds interacting pairs, `hydro` schemes supply the physics
-//! of each pair through the `Hydrodynamics` trait, `time` moves particles forward, `io` reads
-//! parameters and writes snapshots, `ics` makes initial conditions and `analysis` holds the exact
+//! of each pair through the `Hydrodynamics` trait, `time` holds the timestep rules the driver
+//! (`simulation`) applies, `parameters` assembles the parameter file, `io` writes snapshots and
+//! checkpoints, `ics` makes initial conditions and `analysis` holds the exact
 //! solutions the tests compare against.
 
 // `!(x > 0.0)` is the house idiom for "not positive, or NaN": it must stay negated.
@@ -22,9 +23,11 @@ pub mod kernel;
 pub mod math;
 pub mod module;
 pub mod neighbours;
+pub mod parameters;
 pub mod particles;
 pub mod simulation;
 pub mod time;
 pub mod tree;
+pub mod units;
 pub mod validation;
 pub mod viscosity;

@@ -34,7 +34,6 @@ use mithril::analysis::profiles::{
     radial_velocities, radii,
 };
 use mithril::hydro::gradh_sph::GradhSph;
-use mithril::io::conserved::Conserved;
 use mithril::kernel::M4;
 use mithril::simulation::Simulation;
 
@@ -116,7 +115,7 @@ fn run_to_08(name: &str, n: usize) -> (Simulation<3, GradhSph<M4>>, Metrics, f64
     let table = reference();
     let particles = format!("ics.particles={n}");
     let mut sim = common::build::<3>(name, EVRARD, &[&particles]);
-    let e0 = Conserved::of(&sim.parts).total_energy();
+    let e0 = sim.conserved().total_energy();
     let start = std::time::Instant::now();
     let de = common::step_to(&mut sim, 0.8, e0);
     let m = metrics(&sim, &table);
@@ -193,7 +192,7 @@ fn evrard_24000_energy_to_t3() {
     let mut worst = de08;
     for t in [1.2, 1.6, 2.0, 2.5, 3.0] {
         worst = worst.max(common::step_to(&mut sim, t, e0));
-        let c = Conserved::of(&sim.parts);
+        let c = sim.conserved();
         println!(
             "t = {t}: step {}, kinetic {:.4}, thermal {:.4}, potential {:.4}, total {:.6} \
              (max error so far {worst:.2e}), {:.0} s",

@@ -5,9 +5,9 @@
 mod common;
 
 use mithril::hydro::collisionless::Collisionless;
-use mithril::io::params::Parameters;
 use mithril::kernel::M4;
 use mithril::math::Vector;
+use mithril::parameters::Parameters;
 use mithril::particles::Particles;
 use mithril::simulation::{Simulation, gradh_scheme};
 use std::f64::consts::PI;

@@ -1,6 +1,6 @@
 //! Every kind of bad input gives an error that names the key, its position and the problem.
 
-use mithril::io::params::Parameters;
+use mithril::parameters::Parameters;
 
 const SOD: &str = r#"[simulation]
 dimensions = 1

@@ -3,8 +3,8 @@
 //! `PartType0`, and a file with a type Mithril does not run is refused by name.
 
 use hdf5_metno as hdf5;
-use mithril::io::params::Parameters;
 use mithril::io::snapshot::read_snapshot;
+use mithril::parameters::Parameters;
 use mithril::particles::ParticleKind;
 use mithril::simulation::{self, Silent};
 
@@ -53,6 +53,19 @@ fn bodies_are_parttype1_without_gas_fields() {
         .read_raw()
         .unwrap();
     assert_eq!(counts, [0, 300, 0, 0, 0, 0]);
+    // The gravity module records what the Potential dataset was computed with.
+    let module = file.group("Modules/self-gravity").unwrap();
+    let g: f64 = module
+        .attr("GravitationalConstant")
+        .unwrap()
+        .read_scalar()
+        .unwrap();
+    let eps: f64 = module
+        .attr("SofteningLength")
+        .unwrap()
+        .read_scalar()
+        .unwrap();
+    assert_eq!((g, eps), (1.0, 0.02));
 
     let (parts, meta) = read_snapshot::<3>(last).unwrap();
     assert_eq!(meta.kind, ParticleKind::Body);

@@ -29,7 +29,6 @@ mod common;
 
 use mithril::analysis::profiles::{centre_of_mass, radii};
 use mithril::hydro::gradh_sph::GradhSph;
-use mithril::io::conserved::Conserved;
 use mithril::kernel::M4;
 use mithril::simulation::Simulation;
 
@@ -121,7 +120,7 @@ fn hold_equilibrium(name: &str, n: usize) -> (f64, f64, f64) {
         relax.steps,
         relax.final_rms_speed
     );
-    let e0 = Conserved::of(&sim.parts).total_energy();
+    let e0 = sim.conserved().total_energy();
     let t_end = 5.0 * t_sc;
     let (mut worst, mut lo, mut hi): (f64, f64, f64) = (0.0, 1.0, 1.0);
     let mut next_report = 0.0;
@@ -138,7 +137,7 @@ fn hold_equilibrium(name: &str, n: usize) -> (f64, f64, f64) {
             next_report += 0.5 * t_sc;
         }
     }
-    let de = ((Conserved::of(&sim.parts).total_energy() - e0) / e0).abs();
+    let de = ((sim.conserved().total_energy() - e0) / e0).abs();
     println!(
         "{} steps over 5 t_sc: rho_c / rho_c0 in [{lo:.5}, {hi:.5}], worst deviation \
          {worst:.4}; energy error {de:.2e}; {:.1} s",

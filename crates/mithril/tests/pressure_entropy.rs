@@ -8,8 +8,8 @@ use mithril::analysis::khi::{MCNALLY_LINEAR_PHASE as LINEAR_PHASE, log_growth_ra
 use mithril::analysis::riemann::{PrimitiveState, RiemannProblem};
 use mithril::hydro::Hydrodynamics;
 use mithril::hydro::pressure_entropy_sph::PressureEntropySph;
-use mithril::io::params::Parameters;
 use mithril::kernel::{Kernel, M4};
+use mithril::parameters::Parameters;
 use mithril::simulation::{RunSummary, Silent, Simulation, pressure_entropy_scheme};
 
 /// Sets up a pressure-energy SPH run of `text` with `sets` (plus a private output folder).

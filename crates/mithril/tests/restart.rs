@@ -5,8 +5,8 @@
 use std::path::{Path, PathBuf};
 
 use mithril::config::Validated;
-use mithril::io::params::Parameters;
 use mithril::io::snapshot::{FieldBits, field_bits};
+use mithril::parameters::Parameters;
 use mithril::simulation::{self, Monitor, Silent};
 
 /// Asks the run to stop after step `at` (what the command line does on SIGINT/SIGTERM).

@@ -77,7 +77,7 @@ fn cold_sphere_free_fall() {
     let mut sim = common::build::<3>("free_fall", COLD_SPHERE, &[]);
     let t_ff = std::f64::consts::FRAC_PI_2 * (1.0f64 / 2.0).sqrt();
     let r0 = half_mass_radius(&sim.parts);
-    let e0 = mithril::io::conserved::Conserved::of(&sim.parts).total_energy();
+    let e0 = sim.conserved().total_energy();
     let mut worst: f64 = 0.0;
     for frac in [0.3, 0.5, 0.7, 0.8, 0.9] {
         let target = frac * t_ff;
@@ -91,7 +91,7 @@ fn cold_sphere_free_fall() {
         println!("t = {frac} t_ff: r_half = {r:.5}, free fall {exact:.5}, error {err:+.4}");
         worst = worst.max(err.abs());
     }
-    let e1 = mithril::io::conserved::Conserved::of(&sim.parts).total_energy();
+    let e1 = sim.conserved().total_energy();
     let de = ((e1 - e0) / e0).abs();
     println!("steps {}, energy error {de:.3e}", sim.step);
     assert!(worst < 0.02, "half-mass radius off by {worst:.4}");
@@ -209,11 +209,10 @@ particles = 2000
 #[test]
 fn plummer_sphere_stays_in_virial_equilibrium() {
     use mithril::hydro::collisionless::Collisionless;
-    use mithril::io::conserved::Conserved;
     use mithril::kernel::M4;
     use mithril::simulation::Simulation;
     let dir = common::out_dir("plummer_virial");
-    let params = mithril::io::params::Parameters::from_toml_str(
+    let params = mithril::parameters::Parameters::from_toml_str(
         PLUMMER,
         "plummer",
         &[format!("output.dir=\"{dir}\"")],
@@ -222,13 +221,13 @@ fn plummer_sphere_stays_in_virial_equilibrium() {
     let t_end = params.simulation.t_end;
     let mut sim = Simulation::<3, Collisionless<M4>>::new(params, Collisionless::default())
         .expect("initial conditions");
-    let c0 = Conserved::of(&sim.parts);
+    let c0 = sim.conserved();
     let r0 = half_mass_radius(&sim.parts);
     let (mut q_lo, mut q_hi, mut r_worst, mut de): (f64, f64, f64, f64) = (1.0, 1.0, 0.0, 0.0);
     while sim.time < t_end * (1.0 - 1e-12) {
         let dt = sim.timestep().min(t_end - sim.time);
         sim.advance(dt).expect("step");
-        let c = Conserved::of(&sim.parts);
+        let c = sim.conserved();
         let q = 2.0 * c.kinetic / c.potential.abs();
         q_lo = q_lo.min(q);
         q_hi = q_hi.max(q);

@@ -12,7 +12,6 @@ mod common;
 
 use mithril::analysis::riemann::{PrimitiveState, RiemannProblem};
 use mithril::hydro::gradh_sph::GradhSph;
-use mithril::io::conserved::Conserved;
 use mithril::kernel::M4;
 use mithril::simulation::Simulation;
 
@@ -280,7 +279,7 @@ fn shear(name: &str, switch: &str, jitter: f64) -> ShearResult {
     }
     sim.rebuild_tree();
     sim.compute_forces().expect("forces");
-    let k0 = Conserved::of(&sim.parts).kinetic;
+    let k0 = sim.conserved().kinetic;
     let summary = sim.run(&mut mithril::simulation::Silent).expect("run");
     let p = &sim.parts;
     let m: f64 = p.mass.iter().sum();

@@ -3,7 +3,7 @@
 //! located errors a parameter file produces (`ParamError`), the TOML decoder that gives them
 //! their file positions (`decode`), and `Validated`, the proof that a parameter set passed its
 //! checks. It imports nothing from the rest of the crate: physics modules own their sections
-//! and `io::params` assembles them, never the reverse.
+//! and `parameters` assembles them, never the reverse.
 
 pub mod decode;
 
@@ -71,7 +71,7 @@ pub trait Section {
 }
 
 /// A value that has passed its checks. Only this crate makes one, in the code that ran the
-/// checks (`io::params::Parameters::validated`), so a function that takes `Validated<T>` can
+/// checks (`parameters::Parameters::validated`), so a function that takes `Validated<T>` can
 /// rely on them without re-checking or panicking.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Validated<T>(T);

@@ -7,28 +7,19 @@
 //! tree is rebuilt or re-stocked.
 
 pub mod ewald;
+pub mod fields;
 pub mod mac;
 pub mod module;
 pub mod multipole;
 pub mod softening;
 pub mod solver;
 
+pub use fields::GravityFields;
+
 use serde::{Deserialize, Serialize};
 
 use crate::config::{Invalid, Section, check};
-use crate::particles::Units;
 
-crate::field_set! {
-    /// Self-gravity's per-particle state.
-    pub struct GravityFields {
-        /// Gravitational potential (zero without gravity).
-        potential: f64 = 0.0 => snapshot("Potential"), units(Units::SPECIFIC_ENERGY);
-        /// zeta / Omega of the grad-h softening correction (Price & Monaghan 2007, eq. 26).
-        zeta: f64 = 0.0 => local();
-        /// |a_grav| at the last gravity evaluation, for the relative opening criteria (0: none).
-        gravity_accel: f64 = 0.0 => units(Units::ACCELERATION);
-    }
-}
 pub use mac::Mac;
 pub use multipole::Order;
 
@@ -38,8 +29,10 @@ pub use multipole::Order;
 pub struct Params {
     /// Self-gravity on or off.
     pub enabled: bool,
-    /// Gravitational constant G in code units.
-    pub constant: f64,
+    /// Gravitational constant G in code units; when not given, derived from `[units]` (1 for
+    /// the default dimensionless units). Always set once the parameters are resolved.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub constant: Option<f64>,
     /// `tree` (multipole tree walk) or `direct` (O(N^2) summation, the reference).
     pub method: Method,
     /// Expansion order of accepted cells.
@@ -67,7 +60,7 @@ impl Default for Params {
     fn default() -> Self {
         Self {
             enabled: false,
-            constant: 1.0,
+            constant: None,
             method: Method::Tree,
             multipole: Order::Quadrupole,
             mac: Mac::Geometric,
@@ -110,6 +103,13 @@ impl Params {
     }
 }
 
+impl Params {
+    /// G in code units (1 before the parameters are resolved without a value).
+    pub fn g(&self) -> f64 {
+        self.constant.unwrap_or(1.0)
+    }
+}
+
 impl Section for Params {
     const NAME: &'static str = "gravity";
 
@@ -122,11 +122,11 @@ impl Section for Params {
                 "self-gravity needs simulation.dimensions = 3 (Newtonian 1/r^2 gravity), got {dimensions}"
             )
         })?;
-        check(
-            self.constant > 0.0 && self.constant.is_finite(),
-            "gravity.constant",
-            || format!("must be positive, got {}", self.constant),
-        )?;
+        if let Some(g) = self.constant {
+            check(g > 0.0 && g.is_finite(), "gravity.constant", || {
+                format!("must be positive, got {g}")
+            })?;
+        }
         check(
             self.theta > 0.0 && self.theta < 1.5,
             "gravity.theta",

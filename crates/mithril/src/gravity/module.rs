@@ -6,7 +6,7 @@
 use super::solver::{Gravity, KernelLaw, PairLaw, PlummerLaw, Stats};
 use crate::error::Result;
 use crate::kernel::Kernel;
-use crate::module::{ForceContext, PhysicsModule, SampledFunction};
+use crate::module::{Attribute, ConservedTerms, ForceContext, PhysicsModule, SampledFunction};
 use crate::particles::Particles;
 
 pub struct SelfGravity<L: PairLaw> {
@@ -69,6 +69,33 @@ impl<const D: usize, L: PairLaw + Send> PhysicsModule<D> for SelfGravity<L> {
             .solver
             .compute_active(ctx.tree, ctx.parts, ctx.boundary, ctx.active);
         Ok(())
+    }
+
+    /// Potential energy 1/2 sum_i m_i phi_i (each pair counted twice in the phi_i).
+    fn conserved(&self, parts: &Particles<D>) -> ConservedTerms {
+        let mut energy = 0.0;
+        for i in 0..parts.len() {
+            energy += 0.5 * parts.mass[i] * parts.gravity.potential[i];
+        }
+        ConservedTerms {
+            energy,
+            ..ConservedTerms::default()
+        }
+    }
+
+    /// The constant and softening the `Potential` dataset was computed with.
+    fn snapshot_attributes(&self) -> Vec<(&'static str, Attribute)> {
+        let p = &self.solver.params;
+        let softening = if self.dphi_dh.is_some() {
+            "hydro kernel, length = the gas smoothing length (Price & Monaghan 2007)"
+        } else {
+            "Plummer, length = SofteningLength"
+        };
+        vec![
+            ("GravitationalConstant", Attribute::Real(p.g())),
+            ("Softening", Attribute::Text(softening.into())),
+            ("SofteningLength", Attribute::Real(p.softening)),
+        ]
     }
 
     fn report(&self) -> String {

@@ -356,7 +356,7 @@ impl<L: PairLaw> Gravity<L> {
                 stats
             }
         };
-        let g = self.params.constant;
+        let g = self.params.g();
         for (i, (a, phi)) in out.iter().enumerate() {
             if active.is_some_and(|m| !m[i]) {
                 continue;
@@ -390,7 +390,7 @@ impl<L: PairLaw> Gravity<L> {
                     let (f, _) = self.law.pair(dx.norm2(), si.h, sj.h, si.zeta, sj.zeta);
                     acc -= dx * (sj.mass * f);
                 }
-                acc * self.params.constant
+                acc * self.params.g()
             })
             .collect()
     }
@@ -553,7 +553,7 @@ impl<L: PairLaw> Gravity<L> {
             order: self.params.multipole,
             theta2: self.params.theta * self.params.theta,
             tolerance: self.params.tolerance,
-            g: self.params.constant,
+            g: self.params.g(),
         };
         let n = parts.len();
         if n == 0 {

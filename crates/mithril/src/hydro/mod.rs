@@ -1,22 +1,12 @@
 //! Hydrodynamics schemes. Each scheme is a folder implementing the `Hydrodynamics` trait; the
 //! engine in `neighbours` finds the pairs and calls the scheme's hooks.
 
+pub use fields::SphFields;
+
 use serde::{Deserialize, Serialize};
 
 use crate::config::{Invalid, Section, check};
 use crate::kernel::KernelKind;
-
-crate::field_set! {
-    /// The per-particle factors of the SPH schemes' pair loops.
-    pub struct SphFields {
-        /// Grad-h correction Omega = 1 - dh/drho sum_j m_j dW_ij/dh (Springel & Hernquist 2002;
-        /// for pressure-energy SPH with h from the pressure, 1/Omega_y of Hopkins 2013).
-        omega: f64 = 1.0 => snapshot("GradhOmega"), local(), gas();
-        /// A per-particle quantity a scheme may define for its pair loop (pressure-energy SPH:
-        /// its grad-h factor q_i); unused (0) by grad-h SPH.
-        hydro_aux: f64 = 0.0 => local();
-    }
-}
 
 /// `[hydro]`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -146,6 +136,7 @@ pub fn courant_timestep<const D: usize>(courant: f64, p: &Particles<D>, i: usize
 }
 
 pub mod collisionless;
+pub mod fields;
 pub mod gradh_sph;
 pub mod pressure_entropy_sph;
 pub mod sph_common;

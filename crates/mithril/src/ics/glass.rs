@@ -85,7 +85,7 @@ pub struct GlassStats {
 /// A tile in the periodic unit box [0, 1)^D.
 type Tile = Arc<Vec<[f64; 3]>>;
 
-fn cache() -> &'static Mutex<HashMap<(usize, Params), Tile>> {
+pub(crate) fn cache() -> &'static Mutex<HashMap<(usize, Params), Tile>> {
     static CACHE: OnceLock<Mutex<HashMap<(usize, Params), Tile>>> = OnceLock::new();
     CACHE.get_or_init(|| Mutex::new(HashMap::new()))
 }
@@ -319,6 +319,7 @@ fn write_tile<const D: usize>(path: &Path, pts: &[Vector<D>]) -> crate::error::R
         periodic,
         parameters: toml::Table::new(),
         kind: crate::particles::ParticleKind::Gas,
+        ..Default::default()
     };
     crate::io::snapshot::write_snapshot(path, &parts, &meta)?;
     Ok(())
@@ -387,53 +388,5 @@ mod tests {
                 "{d}D: {stats:?}"
             );
         }
-    }
-
-    /// `lattice = "glass"` through a parameter file: the tile is written to `glass.file`, read
-    /// back by a second run, and repeated over the box at the requested spacing.
-    #[test]
-    fn glass_lattice_from_a_parameter_file_with_a_cached_tile() {
-        let dir = std::env::temp_dir().join("mithril-glass-test");
-        std::fs::create_dir_all(&dir).unwrap();
-        let file = dir.join("tile_2d.hdf5");
-        let _ = std::fs::remove_file(&file);
-        let text = format!(
-            "[simulation]\ndimensions = 2\n[boundary]\nbox_min = [0.0, 0.0]\nbox_max = [2.0, 1.0]\n\
-             x = \"periodic\"\ny = \"periodic\"\n[glass]\ntile = 16\nsteps = 100\nseed = 7\n\
-             file = \"{}\"\n[ics]\nkind = \"lattice\"\nlattice = \"glass\"\nresolution = 64\n",
-            file.display()
-        );
-        let params =
-            crate::io::params::Parameters::from_toml_str(&text, "glass.toml", &[]).unwrap();
-        let a = crate::ics::generate::<2>(&params).unwrap();
-        assert!(file.is_file(), "the tile is written");
-        // A box of 2 x 1 tiles of 16^2 at dx = 2/64: (64 x 32) points, the whole tile copies.
-        assert_eq!(a.len(), 64 * 32);
-        assert!(
-            a.pos
-                .iter()
-                .all(|x| x[0] >= 0.0 && x[0] < 2.0 && x[1] >= 0.0 && x[1] < 1.0)
-        );
-        assert!((a.total_mass() - 2.0).abs() < 1e-12);
-        // Not a lattice: nearest-neighbour distances spread, none collapse.
-        let mut dmin = f64::INFINITY;
-        for i in 0..200 {
-            for j in 0..a.len() {
-                if i != j {
-                    dmin = dmin.min((a.pos[i] - a.pos[j]).norm());
-                }
-            }
-        }
-        assert!(dmin > 0.5 / 32.0, "closest pair {dmin}");
-        // The second run reads the file: same points, even with the cache cleared.
-        cache().lock().unwrap().clear();
-        let b = crate::ics::generate::<2>(&params).unwrap();
-        assert_eq!(a.pos, b.pos);
-        // A tile of the wrong size in the file is an error naming glass.file.
-        cache().lock().unwrap().clear();
-        let mut wrong = params.clone().into_inner();
-        wrong.glass.tile = 8;
-        let err = crate::ics::generate::<2>(&wrong).unwrap_err().to_string();
-        assert!(err.contains("glass.file"), "{err}");
     }
 }

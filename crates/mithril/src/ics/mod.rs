@@ -3,6 +3,7 @@
 pub mod cold_sphere;
 pub mod colliding_flows;
 pub mod evrard;
+pub mod file;
 pub mod glass;
 pub mod gresho;
 pub mod jeans_wave;
@@ -25,9 +26,8 @@ use toml::de::DeValue;
 use crate::boundary;
 use crate::config::{Decoder, Invalid, ParamError, check, suggestion};
 use crate::eos::{self, Eos};
-use crate::io::params::Parameters;
 use crate::math::Vector;
-use crate::particles::Particles;
+use crate::particles::{ParticleKind, Particles};
 
 pub use lattice::LatticeKind;
 
@@ -39,7 +39,7 @@ pub enum Params {
     Sedov(sedov::Params),
     CollidingFlows(colliding_flows::Params),
     Lattice(uniform::Params),
-    File(FileParams),
+    File(file::Params),
     Plummer(plummer::Params),
     ColdSphere(cold_sphere::Params),
     Evrard(evrard::Params),
@@ -75,13 +75,6 @@ const KINDS: &[&str] = &[
     "noh",
     "square",
 ];
-
-/// `ics.kind = "file"`: start from a snapshot in Mithril's (GADGET-4 HDF5) format.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
-#[serde(deny_unknown_fields)]
-pub struct FileParams {
-    pub path: String,
-}
 
 /// A uniform fluid state: density, pressure, velocity (one entry per dimension; empty = 0).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -314,27 +307,32 @@ pub fn require_periodic(
     Ok(())
 }
 
-/// Builds the initial particles. Positions, velocities, masses, u and a first guess of h are
-/// set; density and the final h come from the first density pass.
-pub fn generate<const D: usize>(params: &Parameters) -> crate::error::Result<Particles<D>> {
-    let eos = params.eos.build();
+/// Builds the initial particles of `[ics]` (`glass` for glass lattices, `boundary` for the box,
+/// `eos` for u from pressure, `eta` for the first guess of h; `expected` is the kind of
+/// particle the run moves, which a file must hold). Positions, velocities, masses, u
+/// and a first guess of h are set; density and the final h come from the first density pass.
+pub fn generate<const D: usize>(
+    ics: &Params,
+    glass: &glass::Params,
+    boundary: &boundary::Params,
+    eos: &eos::Params,
+    eta: f64,
+    expected: ParticleKind,
+) -> crate::error::Result<Particles<D>> {
+    let eos = eos.build();
     // Glass lattices: make (or read) the tile first, so its errors are values.
-    let _glass = if params.ics.lattice() == Some(LatticeKind::Glass) {
-        Some(glass::Scope::enter::<D>(&params.glass)?)
+    let _glass = if ics.lattice() == Some(LatticeKind::Glass) {
+        Some(glass::Scope::enter::<D>(glass)?)
     } else {
         None
     };
-    let eta = params.hydro.eta;
-    let parts = match &params.ics {
-        Params::ShockTube(p) => shock_tube::generate::<D>(p, &params.boundary, &eos, eta)?,
-        Params::Sedov(p) => sedov::generate::<D>(p, &params.boundary, &eos, eta)?,
-        Params::CollidingFlows(p) => {
-            colliding_flows::generate::<D>(p, &params.boundary, &eos, eta)?
-        }
-        Params::Lattice(p) => uniform::generate::<D>(p, &params.boundary, &eos, eta)?,
+    let parts = match ics {
+        Params::ShockTube(p) => shock_tube::generate::<D>(p, boundary, &eos, eta)?,
+        Params::Sedov(p) => sedov::generate::<D>(p, boundary, &eos, eta)?,
+        Params::CollidingFlows(p) => colliding_flows::generate::<D>(p, boundary, &eos, eta)?,
+        Params::Lattice(p) => uniform::generate::<D>(p, boundary, &eos, eta)?,
         Params::File(p) => {
-            let (mut parts, _meta) =
-                crate::io::snapshot::read_snapshot::<D>(std::path::Path::new(&p.path))?;
+            let (mut parts, _meta) = file::load::<D>(p, boundary, expected)?;
             guess_missing_h(&mut parts, eta);
             parts
         }
@@ -342,12 +340,12 @@ pub fn generate<const D: usize>(params: &Parameters) -> crate::error::Result<Par
         Params::ColdSphere(p) => cold_sphere::generate::<D>(p, eta)?,
         Params::Evrard(p) => evrard::generate::<D>(p, eta)?,
         Params::Polytrope(p) => polytrope::generate::<D>(p, &eos, eta)?,
-        Params::JeansWave(p) => jeans_wave::generate::<D>(p, &params.boundary, &eos, eta)?,
-        Params::Soundwave(p) => soundwave::generate::<D>(p, &params.boundary, &eos, eta)?,
-        Params::Gresho(p) => gresho::generate::<D>(p, &params.boundary, &eos, eta)?,
-        Params::Khi(p) => khi::generate::<D>(p, &params.boundary, &eos, eta)?,
+        Params::JeansWave(p) => jeans_wave::generate::<D>(p, boundary, &eos, eta)?,
+        Params::Soundwave(p) => soundwave::generate::<D>(p, boundary, &eos, eta)?,
+        Params::Gresho(p) => gresho::generate::<D>(p, boundary, &eos, eta)?,
+        Params::Khi(p) => khi::generate::<D>(p, boundary, &eos, eta)?,
         Params::Noh(p) => noh::generate::<D>(p, &eos, eta)?,
-        Params::Square(p) => square::generate::<D>(p, &params.boundary, &eos, eta)?,
+        Params::Square(p) => square::generate::<D>(p, boundary, &eos, eta)?,
     };
     if parts.is_empty() {
         return Err(crate::error::Error::Ics(
@@ -414,43 +412,4 @@ pub(crate) fn state_energy(eos: &Eos, s: &FluidState) -> f64 {
 
 pub(crate) fn invalid_to_error(inv: Invalid) -> crate::error::Error {
     crate::error::Error::Ics(format!("{}: {}", inv.key, inv.message))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Each self-gravity kind, from a parameter file through `generate`.
-    #[test]
-    fn gravity_kinds_generate_from_a_parameter_file() {
-        let head = "[simulation]\ndimensions = 3\n[eos]\ngamma = 2.0\n";
-        let periodic = "[boundary]\nbox_min = [0.0, 0.0, 0.0]\nbox_max = [1.0, 1.0, 1.0]\n\
-                        x = \"periodic\"\ny = \"periodic\"\nz = \"periodic\"\n";
-        let cases = [
-            ("kind = \"plummer\"\nparticles = 500", "", 500, 500),
-            ("kind = \"cold_sphere\"\nparticles = 2000", "", 1900, 2100),
-            (
-                "kind = \"evrard\"\nparticles = 2000\nlattice = \"hcp\"",
-                "",
-                1900,
-                2100,
-            ),
-            ("kind = \"polytrope\"\nparticles = 2000", "", 1900, 2100),
-            ("kind = \"jeans_wave\"\nresolution = 8", periodic, 512, 512),
-        ];
-        for (ics, boundary, lo, hi) in cases {
-            let text = format!("{head}{boundary}[ics]\n{ics}\n");
-            let params = Parameters::from_toml_str(&text, "run.toml", &[]).unwrap();
-            let parts = generate::<3>(&params).unwrap();
-            let n = parts.len();
-            assert!((lo..=hi).contains(&n), "{ics}: {n} particles");
-            assert!((parts.total_mass() - 1.0).abs() < 1e-12, "{ics}");
-            assert!(parts.h.iter().all(|h| *h > 0.0 && h.is_finite()), "{ics}");
-            assert!(parts.u.iter().all(|u| *u >= 0.0 && u.is_finite()), "{ics}");
-            let ids: std::collections::HashSet<u64> = parts.id.iter().copied().collect();
-            assert_eq!(ids.len(), n, "{ics}: ids are unique");
-            // A 3D parameter set run in 2D is refused, not mangled.
-            assert!(generate::<2>(&params).is_err(), "{ics}");
-        }
-    }
 }

@@ -13,6 +13,7 @@ use crate::particles::Particles;
 pub struct Conserved {
     pub kinetic: f64,
     pub thermal: f64,
+    /// Energy held by the driver's modules: the gravitational potential energy.
     pub potential: f64,
     pub momentum: [f64; 3],
     pub angular_momentum: [f64; 3],
@@ -24,7 +25,8 @@ impl Conserved {
         self.kinetic + self.thermal + self.potential
     }
 
-    /// Sums over all particles. The potential is 1/2 sum m_i phi_i (each pair counted twice).
+    /// The particles' mass, kinetic and thermal energy and momenta; `potential` is left at 0
+    /// for the driver's modules to fill (`Simulation::conserved`).
     pub fn of<const D: usize>(p: &Particles<D>) -> Self {
         let mut c = Conserved::default();
         for i in 0..p.len() {
@@ -32,7 +34,6 @@ impl Conserved {
             c.mass += m;
             c.kinetic += 0.5 * m * p.vel[i].norm2();
             c.thermal += m * p.u[i];
-            c.potential += 0.5 * m * p.gravity.potential[i];
             let mv: Vector<D> = p.vel[i] * m;
             let mv3 = mv.to_3d();
             let l = p.pos[i].cross_3d(&mv);

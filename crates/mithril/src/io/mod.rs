@@ -1,8 +1,9 @@
-//! Input and output: the parameter file, snapshots, and the run's log files.
+//! Input and output: snapshots, checkpoints and the run's log files.
 
 pub mod checkpoint;
 pub mod conserved;
-pub mod params;
+pub mod output_dir;
+pub mod provenance;
 pub mod snapshot;
 
 use serde::{Deserialize, Serialize};
@@ -23,6 +24,9 @@ pub struct OutputParams {
     pub checkpoint_interval: f64,
     /// Also write a checkpoint each time the simulated time passes a multiple of this.
     pub checkpoint_dt: Option<f64>,
+    /// A fresh run into a folder holding another run's snapshots, checkpoints or
+    /// `conserved.csv` removes them first (`mithril run --overwrite`); without it, it refuses.
+    pub overwrite: bool,
 }
 
 impl Default for OutputParams {
@@ -33,6 +37,7 @@ impl Default for OutputParams {
             conserved_every: 1,
             checkpoint_interval: 60.0,
             checkpoint_dt: None,
+            overwrite: false,
         }
     }
 }

@@ -20,8 +20,23 @@
 //!   numeric arrays as 1D arrays, anything else (string arrays, arrays of tables) as its TOML text;
 //!   plus [`PARAMETERS_TEXT_ATTR`], the full resolved parameter file as TOML, which is what
 //!   [`read_snapshot`] reads back.
-//! * `/Units` — `UnitLength_in_cm`, `UnitMass_in_g`, `UnitVelocity_in_cm_per_s` (1.0 each: the
-//!   code is unit-free) and a `Note` saying so.
+//! * `SmoothingLength` holds the kernel's support radius H = support * h (GADGET's convention,
+//!   which yt and pynbody render with), with attributes `Kernel`, `KernelSupportFactor` (H/h)
+//!   and `Convention`; where H / support would not give h back exactly (the quintic's 3),
+//!   `KernelSmoothingLength` holds h as well. Every dataset carries its conversion to cgs, in
+//!   GADGET-4's spelling (`to_cgs`, `length_scaling`, `mass_scaling`, `velocity_scaling`,
+//!   `a_scaling`, `h_scaling`) and SWIFT's (`Conversion factor to CGS ...`, `U_L exponent`, ...,
+//!   `Expression for physical CGS units`, `Description`).
+//! * `/Units` — the code units of `[units]`: `UnitLength_in_cm`, `UnitMass_in_g`,
+//!   `UnitVelocity_in_cm_per_s`, `UnitTime_in_s`, `UnitEnergy_in_cgs` and the SWIFT names
+//!   `Unit length in cgs (U_L)`, .... GADGET-4's keys (`UnitLength_in_cm`, ...,
+//!   `ComovingIntegrationOn` = 0, zero Omegas, `Time_GYR`) are also in `/Parameters`, where
+//!   GADGET-4 keeps them and pynbody looks (without `Time_GYR` it takes the time from a default
+//!   cosmology).
+//! * `/Code` — provenance (`io::provenance`): `Name` = "Mithril", version, git commit, build,
+//!   date, host, command line. yt's Mithril frontend (`python/yt_mithril`) recognises the file
+//!   by it.
+//! * `/Modules/<name>` — what each driver module records (gravity: G and its softening).
 //!
 //! Two reader quirks shape the details. yt 4.4 with numpy >= 2.4 trips over header values stored
 //! as length-1 arrays and over variable-length strings (a variable-length `Header/Code` makes its
@@ -30,11 +45,10 @@
 //! the groups present: a `Code = "SWIFT"` header attribute selects the SWIFT frontend and
 //! `Constants` + `Header` + `Parameters` + `Units` selects OWLS, so neither is ever written.
 //!
-//! Plain `yt.load(snapshot)` works for every box and reads every particle. yt's GADGET frontend
-//! takes the domain to be `[0, BoxSize]^3`, periodic, and has no header field for an offset
-//! origin; for plots and region selections of a box that does not start at the origin pass
-//! `bounding_box = [[BoxMin[k], BoxMax[k]] for k in range(3)]`, with the zero-width axes of 1D
-//! and 2D runs padded (yt divides by the domain width). scripts/check_snapshot.py does both.
+//! `yt.load(snapshot)` with no arguments picks `python/yt_mithril`'s frontend where it is
+//! installed (`scripts/setup` does), which takes the box (`BoxMin`/`BoxMax`, zero-width axes of
+//! 1D and 2D runs padded), periodicity, units and kernel from the file. yt's plain GADGET
+//! frontend reads the file too, with the domain `[0, BoxSize]^3` and GADGET's default units.
 //!
 //! Writing is atomic: the file is written as `<path>.tmp` in the same directory, closed, synced
 //! and renamed over `path`, so a run killed mid-write leaves at most a stale `.tmp`, never a
@@ -47,9 +61,13 @@ use hdf5::types::{FixedAscii, FixedUnicode, TypeDescriptor, VarLenAscii, VarLenU
 use hdf5::{Attribute, Group, H5Type, Location};
 use hdf5_metno as hdf5;
 
+use crate::kernel::KernelKind;
 use crate::math::Vector;
+use crate::module::Attribute as ModuleAttribute;
 use crate::particles::field::{Column, ColumnMut, FieldSet};
+use crate::particles::field::{FieldSpec, Units};
 use crate::particles::{ParticleKind, Particles};
+use crate::units::CodeUnits;
 
 /// Name of the `/Parameters` attribute that holds the full resolved parameter file as TOML text.
 pub const PARAMETERS_TEXT_ATTR: &str = "resolved_parameters_toml";
@@ -76,6 +94,18 @@ pub struct SnapshotMeta {
     pub parameters: toml::Table,
     /// What the particles are: gas (`PartType0`) or collisionless bodies (`PartType1`).
     pub kind: ParticleKind,
+    /// The code units (`Units` group, per-dataset conversion attributes).
+    pub units: CodeUnits,
+    /// The kernel: `SmoothingLength` is written as its support radius H = support * h (the
+    /// GADGET convention yt and pynbody read), and the kernel named in its attributes.
+    pub kernel: KernelKind,
+    /// Set by the reader: the file did not say which kernel its `SmoothingLength` belongs to
+    /// (not a Mithril snapshot), so `h` holds the values as stored, the support radius in the
+    /// GADGET convention, for the caller to divide by its kernel's support.
+    pub h_is_support_radius: bool,
+    /// Each driver module's attributes (`Modules/<name>`; `PhysicsModule::snapshot_attributes`).
+    /// Not read back: they describe the run, and the parameters reproduce them.
+    pub modules: Vec<(String, Vec<(&'static str, ModuleAttribute)>)>,
 }
 
 /// A snapshot could not be written or read. Every message names the file.
@@ -258,24 +288,42 @@ fn write_file<const D: usize>(
         let group = file
             .create_group(group_name)
             .ctx(path, || format!("creating group {group_name}"))?;
-        write_fields(&group, path, parts, meta.kind)?;
+        write_fields(&group, path, parts, meta)?;
 
         let params = file
             .create_group("Parameters")
             .ctx(path, || "creating group Parameters".into())?;
         write_parameters(&params, path, &meta.parameters)?;
+        write_gadget4_parameters(&params, path, meta)?;
+
+        if !meta.modules.is_empty() {
+            let modules = file
+                .create_group("Modules")
+                .ctx(path, || "creating group Modules".into())?;
+            for (name, attrs) in &meta.modules {
+                let group = modules
+                    .create_group(name)
+                    .ctx(path, || format!("creating group Modules/{name}"))?;
+                for (key, value) in attrs {
+                    match value {
+                        ModuleAttribute::Real(x) => scalar_attr(&group, path, key, *x)?,
+                        ModuleAttribute::Text(t) => string_attr(&group, path, key, t)?,
+                    }
+                }
+            }
+        }
 
         let units = file
             .create_group("Units")
             .ctx(path, || "creating group Units".into())?;
-        for name in [
-            "UnitLength_in_cm",
-            "UnitMass_in_g",
-            "UnitVelocity_in_cm_per_s",
-        ] {
-            scalar_attr(&units, path, name, 1.0_f64)?;
+        write_units(&units, path, &meta.units)?;
+
+        let code = file
+            .create_group("Code")
+            .ctx(path, || "creating group Code".into())?;
+        for (name, value) in crate::io::provenance::code_attributes() {
+            string_attr(&code, path, name, &value)?;
         }
-        string_attr(&units, path, "Note", "code units")?;
     }
     file.flush().ctx(path, || "flushing".into())?;
     file.close().ctx(path, || "closing".into())
@@ -329,34 +377,210 @@ fn write_header(
     Ok(())
 }
 
-/// Every field the registry declares with a snapshot name, in declaration order; for
-/// collisionless bodies only those that are not gas properties.
+/// Every field the registry declares with a snapshot name, in declaration order, each with
+/// its conversion to cgs; for collisionless bodies only those that are not gas properties.
+/// `SmoothingLength` is the kernel's support radius H = support * h (the GADGET convention),
+/// and where H / support does not give back h exactly (a support that is not a power of two)
+/// h itself is written too, as `KernelSmoothingLength`, so that reading is exact.
 fn write_fields<const D: usize>(
-    gas: &Group,
+    group: &Group,
     path: &Path,
     parts: &Particles<D>,
-    kind: ParticleKind,
+    meta: &SnapshotMeta,
 ) -> Result<(), SnapshotError> {
     let mut result = Ok(());
     parts.columns(&mut |spec, column| {
         let Some(name) = spec.snapshot else {
             return;
         };
-        if result.is_err() || (kind == ParticleKind::Body && spec.gas_only) {
+        if result.is_err() || (meta.kind == ParticleKind::Body && spec.gas_only) {
             return;
         }
         result = match column {
-            Column::F64(v) => scalar_dataset(gas, path, name, v),
-            Column::U64(v) => scalar_dataset(gas, path, name, v),
-            Column::U8(v) => scalar_dataset(gas, path, name, v),
+            Column::F64(v) if name == SMOOTHING_LENGTH => {
+                write_smoothing_length(group, path, spec, v, meta)
+            }
+            Column::F64(v) => scalar_dataset(group, path, name, v),
+            Column::U64(v) => scalar_dataset(group, path, name, v),
+            Column::U8(v) => scalar_dataset(group, path, name, v),
             Column::Bool(v) => {
                 let bytes: Vec<u8> = v.iter().map(|&b| u8::from(b)).collect();
-                scalar_dataset(gas, path, name, &bytes)
+                scalar_dataset(group, path, name, &bytes)
             }
-            Column::Vector(v) => vector_dataset(gas, path, name, v),
-        };
+            Column::Vector(v) => vector_dataset(group, path, name, v),
+        }
+        .and_then(|ds| unit_attrs(&ds, path, spec, meta));
     });
     result
+}
+
+const SMOOTHING_LENGTH: &str = "SmoothingLength";
+/// h, written beside `SmoothingLength` when H / support is not exact.
+const KERNEL_SMOOTHING_LENGTH: &str = "KernelSmoothingLength";
+
+fn write_smoothing_length(
+    group: &Group,
+    path: &Path,
+    spec: &FieldSpec,
+    h: &[f64],
+    meta: &SnapshotMeta,
+) -> Result<hdf5::Dataset, SnapshotError> {
+    let support = meta.kernel.support();
+    let radius: Vec<f64> = h.iter().map(|h| support * h).collect();
+    let ds = scalar_dataset(group, path, SMOOTHING_LENGTH, &radius)?;
+    let name = kernel_name(meta.kernel);
+    string_attr(&ds, path, "Kernel", name)?;
+    scalar_attr(&ds, path, "KernelSupportFactor", support)?;
+    string_attr(
+        &ds,
+        path,
+        "Convention",
+        &format!(
+            "kernel support radius H = {support} h (the {name} kernel vanishes beyond H; \
+             GADGET convention); h = SmoothingLength / KernelSupportFactor"
+        ),
+    )?;
+    if radius.iter().zip(h).any(|(r, h)| r / support != *h) {
+        let exact = scalar_dataset(group, path, KERNEL_SMOOTHING_LENGTH, h)?;
+        unit_attrs(&exact, path, spec, meta)?;
+        string_attr(&exact, path, "Kernel", name)?;
+    }
+    Ok(ds)
+}
+
+/// The kernel's name as `hydro.kernel` spells it.
+fn kernel_name(kernel: KernelKind) -> &'static str {
+    match kernel {
+        KernelKind::M4 => "m4",
+        KernelKind::Quintic => "quintic",
+        KernelKind::WendlandC2 => "wendland_c2",
+        KernelKind::WendlandC4 => "wendland_c4",
+        KernelKind::WendlandC6 => "wendland_c6",
+    }
+}
+
+fn kernel_from_name(name: &str) -> Option<KernelKind> {
+    [
+        KernelKind::M4,
+        KernelKind::Quintic,
+        KernelKind::WendlandC2,
+        KernelKind::WendlandC4,
+        KernelKind::WendlandC6,
+    ]
+    .into_iter()
+    .find(|k| kernel_name(*k) == name)
+}
+
+/// What GADGET-4 keeps in its `Parameters` group and readers look for there: the units, and
+/// that the run is not cosmological (no comoving integration, all Omegas 0, no HubbleParam),
+/// with the time in Gyr (`Time_GYR`) so that pynbody does not take the time from a cosmology.
+fn write_gadget4_parameters(
+    group: &Group,
+    path: &Path,
+    meta: &SnapshotMeta,
+) -> Result<(), SnapshotError> {
+    let u = &meta.units;
+    for (name, value) in [
+        ("UnitLength_in_cm", u.length_cm),
+        ("UnitMass_in_g", u.mass_g),
+        ("UnitVelocity_in_cm_per_s", u.velocity_cm_per_s()),
+        ("Omega0", 0.0),
+        ("OmegaLambda", 0.0),
+        ("OmegaBaryon", 0.0),
+        (
+            "Time_GYR",
+            meta.time * u.time_s / (1e9 * crate::units::YR_S),
+        ),
+    ] {
+        scalar_attr(group, path, name, value)?;
+    }
+    scalar_attr(group, path, "ComovingIntegrationOn", 0_i32)
+}
+
+/// The code units, as GADGET-4 (`UnitLength_in_cm`, ...) and SWIFT (`Unit length in cgs
+/// (U_L)`, ...) name them.
+fn write_units(group: &Group, path: &Path, u: &CodeUnits) -> Result<(), SnapshotError> {
+    let velocity = u.velocity_cm_per_s();
+    for (name, value) in [
+        ("UnitLength_in_cm", u.length_cm),
+        ("UnitMass_in_g", u.mass_g),
+        ("UnitVelocity_in_cm_per_s", velocity),
+        ("UnitTime_in_s", u.time_s),
+        ("UnitEnergy_in_cgs", u.energy_erg()),
+        ("Unit length in cgs (U_L)", u.length_cm),
+        ("Unit mass in cgs (U_M)", u.mass_g),
+        ("Unit time in cgs (U_t)", u.time_s),
+        ("Unit current in cgs (U_I)", 1.0),
+        ("Unit temperature in cgs (U_T)", 1.0),
+    ] {
+        scalar_attr(group, path, name, value)?;
+    }
+    Ok(())
+}
+
+/// A dataset's conversion to cgs: GADGET-4's `to_cgs` with the exponents of its length,
+/// mass and velocity units (`a_scaling`, `h_scaling` 0: not cosmological), SWIFT's
+/// "Conversion factor to CGS" with the exponents of U_L, U_M and U_t, and a description.
+fn unit_attrs(
+    ds: &hdf5::Dataset,
+    path: &Path,
+    spec: &FieldSpec,
+    meta: &SnapshotMeta,
+) -> Result<(), SnapshotError> {
+    let u: Units = spec.units;
+    let d = meta.dimension;
+    let factor = meta.units.to_cgs(u, d);
+    let (l, m, t) = (u.length_exponent(d), i32::from(u.mass), i32::from(u.time));
+    // L^l M^m T^t = L^(l + t) M^m V^(-t).
+    scalar_attr(ds, path, "to_cgs", factor)?;
+    scalar_attr(ds, path, "length_scaling", f64::from(l + t))?;
+    scalar_attr(ds, path, "mass_scaling", f64::from(m))?;
+    scalar_attr(ds, path, "velocity_scaling", f64::from(-t))?;
+    scalar_attr(ds, path, "a_scaling", 0.0_f64)?;
+    scalar_attr(ds, path, "h_scaling", 0.0_f64)?;
+    scalar_attr(
+        ds,
+        path,
+        "Conversion factor to CGS (not including cosmological corrections)",
+        factor,
+    )?;
+    scalar_attr(
+        ds,
+        path,
+        "Conversion factor to physical CGS (including cosmological corrections)",
+        factor,
+    )?;
+    scalar_attr(ds, path, "U_L exponent", f64::from(l))?;
+    scalar_attr(ds, path, "U_M exponent", f64::from(m))?;
+    scalar_attr(ds, path, "U_t exponent", f64::from(t))?;
+    scalar_attr(ds, path, "U_I exponent", 0.0_f64)?;
+    scalar_attr(ds, path, "U_T exponent", 0.0_f64)?;
+    scalar_attr(ds, path, "a-scale exponent", 0.0_f64)?;
+    scalar_attr(ds, path, "h-scale exponent", 0.0_f64)?;
+    string_attr(
+        ds,
+        path,
+        "Expression for physical CGS units",
+        &cgs_expression(l, m, t),
+    )?;
+    string_attr(ds, path, "Description", spec.description.trim())
+}
+
+/// "[ cm^-3 g ]"-style units of a quantity with these cgs exponents.
+fn cgs_expression(l: i32, m: i32, t: i32) -> String {
+    let mut parts = Vec::new();
+    for (sym, e) in [("g", m), ("cm", l), ("s", t)] {
+        match e {
+            0 => {}
+            1 => parts.push(sym.to_string()),
+            e => parts.push(format!("{sym}^{e}")),
+        }
+    }
+    if parts.is_empty() {
+        "[ - ] (dimensionless)".into()
+    } else {
+        format!("[ {} ]", parts.join(" "))
+    }
 }
 
 /// An N×3 dataset of doubles, zero-padded below 3D.
@@ -365,7 +589,7 @@ fn vector_dataset<const D: usize>(
     path: &Path,
     name: &str,
     data: &[Vector<D>],
-) -> Result<(), SnapshotError> {
+) -> Result<hdf5::Dataset, SnapshotError> {
     let flat: Vec<f64> = data.iter().flat_map(|v| v.to_3d()).collect();
     let what = || format!("writing dataset {}/{name}", group.name());
     let ds = group
@@ -373,7 +597,8 @@ fn vector_dataset<const D: usize>(
         .shape((data.len(), 3))
         .create(name)
         .ctx(path, what)?;
-    ds.as_writer().write_raw(flat.as_slice()).ctx(path, what)
+    ds.as_writer().write_raw(flat.as_slice()).ctx(path, what)?;
+    Ok(ds)
 }
 
 /// A one-dimensional dataset of N values.
@@ -382,14 +607,15 @@ fn scalar_dataset<T: H5Type>(
     path: &Path,
     name: &str,
     data: &[T],
-) -> Result<(), SnapshotError> {
+) -> Result<hdf5::Dataset, SnapshotError> {
     let what = || format!("writing dataset {}/{name}", group.name());
     let ds = group
         .new_dataset::<T>()
         .shape(data.len())
         .create(name)
         .ctx(path, what)?;
-    ds.as_writer().write_raw(data).ctx(path, what)
+    ds.as_writer().write_raw(data).ctx(path, what)?;
+    Ok(ds)
 }
 
 /// A true scalar attribute (scalar dataspace, not a length-1 array).
@@ -621,6 +847,25 @@ pub fn read_snapshot<const D: usize>(
         toml::Table::new()
     };
 
+    let units = if file.link_exists("Units") {
+        let group = file
+            .group("Units")
+            .ctx(path, || "opening group Units".into())?;
+        let get = |name: &str| -> Result<Option<f64>, SnapshotError> {
+            Ok(opt_attr::<f64>(&group, path, name)?.and_then(|v| v.first().copied()))
+        };
+        let length = get("UnitLength_in_cm")?.unwrap_or(1.0);
+        let mass = get("UnitMass_in_g")?.unwrap_or(1.0);
+        let time = match (get("UnitTime_in_s")?, get("UnitVelocity_in_cm_per_s")?) {
+            (Some(t), _) => t,
+            (None, Some(v)) => length / v,
+            (None, None) => 1.0,
+        };
+        CodeUnits::new(length, mass, time)
+    } else {
+        CodeUnits::CGS
+    };
+
     let kind = particle_kind(&file, path, counts.as_deref())?;
     let meta = SnapshotMeta {
         time,
@@ -631,6 +876,10 @@ pub fn read_snapshot<const D: usize>(
         periodic,
         parameters,
         kind: kind.unwrap_or(ParticleKind::Gas),
+        units,
+        kernel: KernelKind::default(),
+        h_is_support_radius: false,
+        modules: Vec::new(),
     };
     let Some(kind) = kind else {
         return Ok((Particles::default(), meta));
@@ -705,7 +954,44 @@ pub fn read_snapshot<const D: usize>(
         "InternalEnergy",
     ];
     read_declared_fields(&reader, &mut parts, &REQUIRED)?;
+    let mut meta = meta;
+    read_smoothing_length(&reader, &mut parts, &mut meta)?;
     Ok((parts, meta))
+}
+
+/// Turns the stored `SmoothingLength` (the support radius H, `write_smoothing_length`) back
+/// into h: exactly from `KernelSmoothingLength` where written, else H / `KernelSupportFactor`
+/// (exact for the supports of 2). A file without the factor keeps H in `h` and says so in
+/// `meta.h_is_support_radius`.
+fn read_smoothing_length<const D: usize>(
+    reader: &GasReader<'_>,
+    parts: &mut Particles<D>,
+    meta: &mut SnapshotMeta,
+) -> Result<(), SnapshotError> {
+    let n = parts.len();
+    let Some((ds, _)) = reader.open(SMOOTHING_LENGTH)? else {
+        return Ok(());
+    };
+    let factor =
+        opt_attr::<f64>(&ds, reader.path, "KernelSupportFactor")?.and_then(|v| v.first().copied());
+    if let Some(name) = read_string_attr(&ds, reader.path, "Kernel")? {
+        meta.kernel = kernel_from_name(&name)
+            .ok_or_else(|| reader.bad(SMOOTHING_LENGTH, format!("unknown kernel {name:?}")))?;
+    }
+    if let Some(h) = reader.values::<f64>(KERNEL_SMOOTHING_LENGTH, n)? {
+        parts.h = h;
+    } else if let Some(f) = factor {
+        if !(f > 0.0 && f.is_finite()) {
+            return Err(reader.bad(
+                SMOOTHING_LENGTH,
+                format!("KernelSupportFactor must be positive, got {f}"),
+            ));
+        }
+        parts.h.iter_mut().for_each(|h| *h /= f);
+    } else {
+        meta.h_is_support_radius = true;
+    }
+    Ok(())
 }
 
 /// The one particle kind a file holds (`None`: no particles): gas or collisionless bodies. Any
@@ -1136,6 +1422,8 @@ mod tests {
             periodic: [true, false, false],
             parameters: sample_parameters(dimension),
             kind: ParticleKind::Gas,
+            modules: Vec::new(),
+            ..SnapshotMeta::default()
         }
     }
 
@@ -1329,11 +1617,18 @@ mod tests {
         }
         let scheme: FixedAscii<9> = params.attr("hydro.scheme").unwrap().read_scalar().unwrap();
         assert_eq!(scheme.as_str(), "gradh_sph");
-        let note = file.group("Units").unwrap().attr("Note").unwrap();
+        let name = file.group("Code").unwrap().attr("Name").unwrap();
+        assert!(name.is_scalar());
         assert!(matches!(
-            note.dtype().unwrap().to_descriptor().unwrap(),
-            TypeDescriptor::FixedAscii(10)
+            name.dtype().unwrap().to_descriptor().unwrap(),
+            TypeDescriptor::FixedAscii(7)
         ));
+        let length = file
+            .group("Units")
+            .unwrap()
+            .attr("UnitLength_in_cm")
+            .unwrap();
+        assert!(length.is_scalar());
     }
 
     #[test]

@@ -9,7 +9,10 @@
 //! 2. hydro forces (engine + scheme), then each module's `forces`;
 //! 3. timesteps: the scheme's and each module's `timestep`;
 //! 4. kicks and drifts (integrator), then `end_of_step` for each particle that completed a
-//!    step, and `after_step` (which may add or remove particles).
+//!    step, and `after_step` (which may add or remove particles);
+//! 5. whenever `conserved.csv` gets a row, each module's `conserved` terms are added to the
+//!    fluid's; whenever a snapshot is written, each module's `snapshot_attributes` go into its
+//!    `Modules/<name>` group.
 
 use crate::boundary::Boundary;
 use crate::error::Result;
@@ -60,6 +63,22 @@ pub struct ForceContext<'a, const D: usize> {
     pub active: Option<&'a [bool]>,
 }
 
+/// A module's own terms of the conserved quantities (e.g. gravitational potential energy; the
+/// spin a sink carries), added to the particles' kinetic and thermal energy and momenta.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ConservedTerms {
+    pub energy: f64,
+    pub momentum: [f64; 3],
+    pub angular_momentum: [f64; 3],
+}
+
+/// A value a module records in a snapshot.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Attribute {
+    Real(f64),
+    Text(String),
+}
+
 /// Optional physics plugged into the driver (see the module doc for when each hook runs).
 pub trait PhysicsModule<const D: usize>: Send + Sync {
     /// Short name for logs.
@@ -89,6 +108,17 @@ pub trait PhysicsModule<const D: usize>: Send + Sync {
     /// rebuilds its tree).
     fn after_step(&mut self, _parts: &mut Particles<D>) -> Result<bool> {
         Ok(false)
+    }
+
+    /// This module's terms of the conserved quantities in the current state.
+    fn conserved(&self, _parts: &Particles<D>) -> ConservedTerms {
+        ConservedTerms::default()
+    }
+
+    /// What a reader of a snapshot needs to interpret this module's fields, written as
+    /// attributes of the snapshot's `Modules/<name>` group.
+    fn snapshot_attributes(&self) -> Vec<(&'static str, Attribute)> {
+        Vec::new()
     }
 
     /// A line on the work of the last evaluation, for logs and benchmarks.

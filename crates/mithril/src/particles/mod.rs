@@ -72,11 +72,11 @@ crate::field_set! {
     }
     sets {
         /// The SPH schemes' per-particle factors.
-        sph: crate::hydro::SphFields,
+        sph: crate::hydro::fields::SphFields,
         /// Artificial-viscosity coefficients and the switches' state.
-        visc: crate::viscosity::ViscosityFields,
+        visc: crate::viscosity::fields::ViscosityFields,
         /// Self-gravity's potential, softening correction and last |a|.
-        gravity: crate::gravity::GravityFields,
+        gravity: crate::gravity::fields::GravityFields,
     }
 }
 

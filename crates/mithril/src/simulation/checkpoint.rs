@@ -21,9 +21,9 @@ use crate::error::{Error, Result};
 use crate::hydro::Hydrodynamics;
 use crate::io::checkpoint::{Checkpoint, CheckpointWriter};
 use crate::io::conserved::{Conserved, ConservedLog};
-use crate::io::params::Parameters;
 use crate::io::snapshot::snapshot_path;
 use crate::math::Vector;
+use crate::parameters::Parameters;
 use crate::particles::FieldSet;
 use crate::tree::{Node, Tree};
 
@@ -233,7 +233,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         let mut parts = crate::particles::Particles::<D>::default();
         ckpt.field_set("gas", n, &mut parts)?;
         let boundary = params.boundary.build::<D>();
-        let out_dir = prepare_output(&params)?;
+        let out_dir = prepare_output(&params, false)?;
         let log_path = out_dir.join("conserved.csv");
         let log = ConservedLog::resume(&log_path, ckpt.u64("conserved_len")?)
             .map_err(io_err(format!("cannot continue {}", log_path.display())))?;

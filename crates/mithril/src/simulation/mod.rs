@@ -1,94 +1,11 @@
 //! The driver: owns the particles and the step loop.
 
+mod block_step;
 pub mod checkpoint;
+mod integrators;
+pub mod params;
 
-use serde::{Deserialize, Serialize};
-
-use crate::config::{Invalid, Section, check};
-
-/// `[simulation]`.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-#[serde(default, deny_unknown_fields)]
-pub struct SimulationParams {
-    /// Number of spatial dimensions: 1, 2 or 3.
-    pub dimensions: usize,
-    /// End time of the run.
-    pub t_end: f64,
-    /// Stop after this many steps even if t_end is not reached (0 = no limit).
-    pub max_steps: u64,
-}
-
-impl Default for SimulationParams {
-    fn default() -> Self {
-        Self {
-            dimensions: 3,
-            t_end: 1.0,
-            max_steps: 0,
-        }
-    }
-}
-
-impl Section for SimulationParams {
-    const NAME: &'static str = "simulation";
-
-    fn validate(&self, _dimensions: usize) -> std::result::Result<(), Invalid> {
-        check(
-            (1..=3).contains(&self.dimensions),
-            "simulation.dimensions",
-            || format!("must be 1, 2 or 3, got {}", self.dimensions),
-        )?;
-        check(
-            self.t_end >= 0.0 && self.t_end.is_finite(),
-            "simulation.t_end",
-            || format!("must be a non-negative time, got {}", self.t_end),
-        )
-    }
-}
-
-/// `[relaxation]`: an optional damped phase that settles the initial conditions into the
-/// scheme's own equilibrium before the run starts (a stretched lattice is close to, but not
-/// exactly in, SPH hydrostatic equilibrium).
-///
-/// For `duration` the system is stepped with the global timestep and every velocity is damped
-/// after each step by exp(-dt / damping_time), i.e. a drag dv/dt = -v / damping_time integrated
-/// exactly over the step (operator split from the kick-drift-kick); u evolves as in the run.
-/// At the end velocities are zeroed, the forces recomputed, and time and step reset to 0: the
-/// relaxed state is the run's initial state (the t = 0 snapshot and the first `conserved.csv`
-/// row).
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-#[serde(default, deny_unknown_fields)]
-pub struct RelaxationParams {
-    /// Length of the damped phase (0 = none).
-    pub duration: f64,
-    /// e-folding time of the velocity damping.
-    pub damping_time: f64,
-}
-
-impl Default for RelaxationParams {
-    fn default() -> Self {
-        Self {
-            duration: 0.0,
-            damping_time: 0.1,
-        }
-    }
-}
-
-impl Section for RelaxationParams {
-    const NAME: &'static str = "relaxation";
-
-    fn validate(&self, _dimensions: usize) -> std::result::Result<(), Invalid> {
-        check(
-            self.duration >= 0.0 && self.duration.is_finite(),
-            "relaxation.duration",
-            || format!("must be a non-negative time, got {}", self.duration),
-        )?;
-        check(
-            self.damping_time > 0.0 && self.damping_time.is_finite(),
-            "relaxation.damping_time",
-            || format!("must be a positive time, got {}", self.damping_time),
-        )
-    }
-}
+pub use params::{RelaxationParams, SimulationParams};
 
 /// What a relaxation phase did.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -110,12 +27,12 @@ use crate::hydro::gradh_sph::GradhSph;
 use crate::hydro::pressure_entropy_sph::PressureEntropySph;
 use crate::hydro::{DensitySums, Hydrodynamics, SchemeKind};
 use crate::io::conserved::{Conserved, ConservedLog};
-use crate::io::params::Parameters;
 use crate::io::snapshot::{SnapshotMeta, snapshot_path, write_snapshot};
 use crate::kernel::{Kernel, KernelKind, M4, Quintic, WendlandC2, WendlandC4, WendlandC6};
 use crate::math::Vector;
 use crate::module::{ForceContext, PhysicsModule};
 use crate::neighbours::{DensitySettings, density_loop, force_loop};
+use crate::parameters::Parameters;
 use crate::particles::{FieldSet, Particles};
 use crate::time::IntegratorKind;
 use crate::tree::{self, Tree};
@@ -182,7 +99,7 @@ pub struct Simulation<const D: usize, S: Hydrodynamics<D>> {
     density_weights: Vec<f64>,
     force_acc: Vec<S::ForceAcc>,
     /// Half-step velocity and energy of the leapfrogs (v_n, u_n for DKD), per slot.
-    pub(crate) half: crate::time::integrators::HalfStep<D>,
+    pub(crate) half: crate::time::HalfStep<D>,
     /// a_n and du/dt_n saved by the RK2 and predictor-corrector predictors.
     pub(crate) acc_start: Vec<Vector<D>>,
     pub(crate) du_start: Vec<f64>,
@@ -250,6 +167,7 @@ pub trait DynSimulation<const D: usize> {
     fn timestep(&self) -> f64;
     fn advance(&mut self, dt: f64) -> Result<()>;
     fn relax(&mut self) -> Result<RelaxSummary>;
+    fn conserved(&self) -> Conserved;
 }
 
 impl<const D: usize, S: Hydrodynamics<D>> DynSimulation<D> for Simulation<D, S> {
@@ -270,6 +188,9 @@ impl<const D: usize, S: Hydrodynamics<D>> DynSimulation<D> for Simulation<D, S> 
     }
     fn relax(&mut self) -> Result<RelaxSummary> {
         Simulation::relax(self)
+    }
+    fn conserved(&self) -> Conserved {
+        Simulation::conserved(self)
     }
 }
 
@@ -379,7 +300,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
 
     /// Builds the initial state, prepares the output folder and evaluates the first forces.
     pub fn new(params: Validated<Parameters>, scheme: S) -> Result<Self> {
-        let parts = crate::ics::generate::<D>(&params)?;
+        let parts = params.initial_particles::<D>()?;
         Self::from_particles(params, scheme, parts)
     }
 
@@ -403,7 +324,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             parts.h.iter_mut().for_each(|h| *h = eps);
             parts.u.iter_mut().for_each(|u| *u = 0.0);
         }
-        let out_dir = prepare_output(&params)?;
+        let out_dir = prepare_output(&params, true)?;
         let log = ConservedLog::create(&out_dir.join("conserved.csv")).map_err(io_err(format!(
             "cannot create {}",
             out_dir.join("conserved.csv").display()
@@ -697,7 +618,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     }
 
     /// One global step of size `dt` with the integrator of `time.integrator` (see
-    /// `time::integrators`), then the end-of-step hooks of every particle.
+    /// `simulation::integrators`), then the end-of-step hooks of every particle.
     pub fn advance(&mut self, dt: f64) -> Result<()> {
         if self.step % self.params.tree.rebuild_every == 0 {
             self.rebuild_tree();
@@ -785,6 +706,21 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         })
     }
 
+    /// The conserved quantities: the particles' (`Conserved::of`) and every module's terms
+    /// (`PhysicsModule::conserved`; gravity's is the potential energy).
+    pub fn conserved(&self) -> Conserved {
+        let mut c = Conserved::of(&self.parts);
+        for m in &self.modules {
+            let t = m.conserved(&self.parts);
+            c.potential += t.energy;
+            for k in 0..3 {
+                c.momentum[k] += t.momentum[k];
+                c.angular_momentum[k] += t.angular_momentum[k];
+            }
+        }
+        c
+    }
+
     /// The step loop: snapshots at t = 0, every `output.snapshot_dt` and at `t_end`.
     pub fn run(&mut self, monitor: &mut dyn Monitor) -> Result<RunSummary> {
         let t_end = self.params.simulation.t_end;
@@ -809,7 +745,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             None => {
                 self.log_row(0.0)?;
                 self.write_due_snapshot()?;
-                let c = Conserved::of(&self.parts);
+                let c = self.conserved();
                 self.checkpoints.initial = Some(c);
                 // A first checkpoint at the start, so that `--restart` works for a run killed
                 // before its first regular one (a resubmitted batch job needs no special case).
@@ -906,13 +842,13 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             time: self.time,
             snapshots: self.snapshots.clone(),
             initial,
-            last: Conserved::of(&self.parts),
+            last: self.conserved(),
             stopped_at,
         }
     }
 
     fn log_row(&mut self, dt: f64) -> Result<()> {
-        let c = Conserved::of(&self.parts);
+        let c = self.conserved();
         self.log
             .row(self.time, self.step, dt, &c)
             .map_err(io_err("cannot write conserved.csv".into()))
@@ -971,6 +907,14 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             } else {
                 crate::particles::ParticleKind::Body
             },
+            units: self.params.units.code_units(),
+            kernel: self.params.hydro.kernel,
+            h_is_support_radius: false,
+            modules: self
+                .modules
+                .iter()
+                .map(|m| (m.name().to_string(), m.snapshot_attributes()))
+                .collect(),
         };
         write_snapshot(path, &self.parts, &meta)?;
         Ok(())
@@ -990,12 +934,62 @@ fn bounding_box<const D: usize>(
 }
 
 /// Creates the output folder and writes the resolved parameters into it.
-fn prepare_output(params: &Parameters) -> Result<PathBuf> {
+/// The output folder with the resolved parameters written to it: for a fresh run checked and
+/// cleared first (`io::output_dir`); a restart continues in it as it is.
+pub(crate) fn prepare_output(params: &Parameters, fresh: bool) -> Result<PathBuf> {
+    use crate::io::output_dir::{Refusal, prepare_fresh};
     let out_dir = PathBuf::from(&params.output.dir);
-    std::fs::create_dir_all(&out_dir).map_err(io_err(format!(
-        "cannot create output folder {}",
-        out_dir.display()
-    )))?;
+    if !fresh {
+        std::fs::create_dir_all(&out_dir).map_err(io_err(format!(
+            "cannot create output folder {}",
+            out_dir.display()
+        )))?;
+        let resolved = out_dir.join("parameters.toml");
+        write_atomically(&resolved, params.to_toml_string().as_bytes())?;
+        return Ok(out_dir);
+    }
+    let ics_file = match &params.ics {
+        crate::ics::Params::File(f) => Some(PathBuf::from(&f.path)),
+        _ => None,
+    };
+    let prepared =
+        prepare_fresh(&out_dir, params.output.overwrite, ics_file.as_deref()).map_err(io_err(
+            format!("cannot prepare output folder {}", out_dir.display()),
+        ))?;
+    let refusal = |key: &str, message: String| {
+        Error::Param(crate::config::ParamError {
+            location: "parameters".into(),
+            key: key.into(),
+            message,
+        })
+    };
+    match prepared {
+        Ok(_) => {}
+        Err(Refusal::Occupied { files, total }) => {
+            return Err(refusal(
+                "output.dir",
+                format!(
+                    "{} holds another run's output ({total} files: {}{}); continue it with \
+                     `mithril run --restart {}`, replace it with `mithril run --overwrite` \
+                     (output.overwrite = true), or choose another output.dir",
+                    out_dir.display(),
+                    files.join(", "),
+                    if total > files.len() { ", ..." } else { "" },
+                    out_dir.display()
+                ),
+            ));
+        }
+        Err(Refusal::WouldOverwriteIcs { path }) => {
+            return Err(refusal(
+                "ics.path",
+                format!(
+                    "{} is in output.dir and named like a file this run writes, which would \
+                     overwrite it: move or rename it, or choose another output.dir",
+                    path.display()
+                ),
+            ));
+        }
+    }
     let resolved = out_dir.join("parameters.toml");
     write_atomically(&resolved, params.to_toml_string().as_bytes())?;
     Ok(out_dir)

@@ -35,14 +35,7 @@
 //! Reproducibility: the level, tick and wake-up decisions use integer ticks and
 //! order-independent maxima; every floating-point sum runs in a fixed order.
 
-use rayon::prelude::*;
-
-use crate::error::{Error, Result};
-use crate::hydro::Hydrodynamics;
-use crate::kernel::Kernel;
-use crate::neighbours::neighbour_max;
-use crate::particles::{FieldSet, Units};
-use crate::simulation::Simulation;
+use crate::particles::field::{FieldSet, Units};
 
 crate::field_set! {
     /// Each particle's block-timestep state.
@@ -65,16 +58,16 @@ crate::field_set! {
 pub struct BlockState {
     pub slots: BlockSlots,
     /// Limiter scratch.
-    gathered: Vec<u8>,
-    scattered: Vec<u8>,
-    starting: Vec<bool>,
-    in_cycle: bool,
-    updates_since_rebuild: u64,
-    tick: u64,
-    cycle_len: u64,
-    tick_dt: f64,
-    cycle_start: f64,
-    lands_on_end: bool,
+    pub(crate) gathered: Vec<u8>,
+    pub(crate) scattered: Vec<u8>,
+    pub(crate) starting: Vec<bool>,
+    pub(crate) in_cycle: bool,
+    pub(crate) updates_since_rebuild: u64,
+    pub(crate) tick: u64,
+    pub(crate) cycle_len: u64,
+    pub(crate) tick_dt: f64,
+    pub(crate) cycle_start: f64,
+    pub(crate) lands_on_end: bool,
     /// Particles woken up by the limiter so far.
     pub woken: u64,
     /// Levels added mid-cycle because a particle asked for less than the deepest step.
@@ -127,14 +120,14 @@ impl BlockState {
 
     /// Length of a level-`l` step in ticks.
     #[inline]
-    fn ticks(&self, l: u8) -> u64 {
+    pub(crate) fn ticks(&self, l: u8) -> u64 {
         self.cycle_len >> l
     }
 
     /// Adds a level below the deepest one mid-cycle: every tick count doubles and the tick
     /// halves (both exact), so times and step boundaries are unchanged. False (and nothing
     /// changes) once the ticks of a cycle would overflow.
-    fn refine(&mut self) -> bool {
+    pub(crate) fn refine(&mut self) -> bool {
         if self.cycle_len >= 1 << 62 {
             return false;
         }
@@ -159,297 +152,4 @@ pub struct BlockStep {
     pub synchronised: bool,
     /// The cycle that ended here was planned to end at t_end.
     pub lands_on_end: bool,
-}
-
-impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
-    /// One block sub-step (see the module doc). A new cycle, when one starts, ends no later
-    /// than `target` from now (the next output time) and is marked as landing on the end when
-    /// `target` equals `to_end`. The phases, in order: plan (who starts a step, and a new
-    /// cycle when everyone does), assign levels, limit, opening kick, drift and predict,
-    /// evaluate the active particles, closing kick.
-    pub fn block_step(&mut self, target: f64, to_end: f64) -> Result<BlockStep> {
-        let mut st = std::mem::take(&mut self.block);
-        let result = self.block_phases(&mut st, target, to_end);
-        self.block = st;
-        result
-    }
-
-    fn block_phases(&mut self, st: &mut BlockState, target: f64, to_end: f64) -> Result<BlockStep> {
-        let cycle_start = !st.in_cycle;
-        let want = self.plan(st, target, to_end)?;
-        self.assign_levels(st, &want, cycle_start);
-        if self.params.time.limiter {
-            self.limit_levels(st);
-        }
-        self.opening_kick(st, &want);
-        let dt_drift = self.drift_and_predict(st);
-        self.rebuild_if_due(st);
-        let active = std::mem::take(&mut st.slots.active);
-        let res = self.compute_forces_for(Some(&active));
-        st.slots.active = active;
-        res?;
-        let count = self.closing_kick(st);
-        let synchronised = st.tick == st.cycle_len;
-        let lands_on_end = synchronised && st.lands_on_end;
-        if synchronised {
-            st.in_cycle = false;
-        }
-        Ok(BlockStep {
-            dt: dt_drift,
-            active: count,
-            synchronised,
-            lands_on_end,
-        })
-    }
-
-    /// PLAN: the particles starting a step now (everyone at a cycle start, else those whose
-    /// step just ended) with the timestep each asks for; at a cycle start, the new cycle:
-    ///   dt_top = min(2^(L-1) min_i dt_i, max_i dt_i, dt_max, time to the next output).
-    fn plan(&mut self, st: &mut BlockState, target: f64, to_end: f64) -> Result<Vec<(usize, f64)>> {
-        let n = self.parts.len();
-        let deepest = (self.params.time.block_levels - 1) as u8;
-        FieldSet::<D>::resize(&mut st.slots, n);
-        let cycle_start = !st.in_cycle;
-        st.starting.clear();
-        if cycle_start {
-            st.starting.resize(n, true);
-        } else {
-            st.starting.extend_from_slice(&st.slots.active);
-        }
-        let want: Vec<(usize, f64)> = (0..n)
-            .into_par_iter()
-            .filter(|&i| st.starting[i])
-            .map(|i| (i, self.particle_timestep(i)))
-            .collect();
-        for &(i, dt) in &want {
-            st.slots.dt_want[i] = dt;
-        }
-        if cycle_start {
-            let (lo, hi) = st
-                .slots
-                .dt_want
-                .iter()
-                .fold((f64::INFINITY, 0.0f64), |(lo, hi), &d| {
-                    (lo.min(d), hi.max(d))
-                });
-            let top = super::land_on_output(
-                (lo * (1u64 << deepest) as f64)
-                    .min(hi)
-                    .min(self.params.time.dt_max),
-                target,
-            );
-            if !(top > 0.0 && top.is_finite()) {
-                return Err(Error::Physics {
-                    message: format!("timestep collapsed to {top:e}"),
-                    id: 0,
-                    step: self.step,
-                    time: self.time,
-                    snapshot: String::new(),
-                });
-            }
-            st.cycle_len = 1u64 << deepest;
-            st.tick_dt = top / st.cycle_len as f64;
-            st.tick = 0;
-            st.cycle_start = self.time;
-            st.lands_on_end = top == to_end;
-            st.in_cycle = true;
-            st.slots.t_begin.iter_mut().for_each(|t| *t = 0);
-            st.slots.t_end.iter_mut().for_each(|t| *t = 0);
-        }
-        Ok(want)
-    }
-
-    /// ASSIGN LEVELS: each starting particle takes the largest level step not above its own
-    /// timestep (deepening the cycle if it asks for less than the deepest level), at most one
-    /// level up from its last, and only onto a level whose steps start at this tick.
-    fn assign_levels(&mut self, st: &mut BlockState, want: &[(usize, f64)], cycle_start: bool) {
-        for &(i, dt) in want {
-            let mut l = 0u8;
-            while st.ticks(l) as f64 * st.tick_dt > dt {
-                if st.ticks(l) == 1 {
-                    if !st.refine() {
-                        break;
-                    }
-                    continue;
-                }
-                l += 1;
-            }
-            if !cycle_start {
-                // Up by one level at most per step, ...
-                l = l.max(st.slots.level[i].saturating_sub(1));
-            }
-            // ... and only onto a level whose steps start at this tick.
-            while st.tick % st.ticks(l) != 0 {
-                l += 1;
-            }
-            st.slots.level[i] = l;
-        }
-    }
-
-    /// OPENING KICK of the starting particles: v_{1/2} = v + a dt_i/2 (u likewise).
-    fn opening_kick(&mut self, st: &mut BlockState, want: &[(usize, f64)]) {
-        let n = self.parts.len();
-        let evolve_u = self.evolves_energy();
-        self.half.resize(n);
-        {
-            let p = &self.parts;
-            for &(i, _) in want {
-                st.slots.t_begin[i] = st.tick;
-                st.slots.t_end[i] = st.tick + st.ticks(st.slots.level[i]);
-                let dt_i = st.ticks(st.slots.level[i]) as f64 * st.tick_dt;
-                self.half.vel_half[i] = p.vel[i] + p.acc[i] * (0.5 * dt_i);
-                self.half.u_half[i] = if evolve_u {
-                    p.u[i] + p.du_dt[i] * (0.5 * dt_i)
-                } else {
-                    p.u[i]
-                };
-            }
-        }
-    }
-
-    /// DRIFT AND PREDICT: everyone moves to the next tick at which a step ends (x, h, and rho
-    /// of the inactive ones), with v and u predicted to that time; returns the time advanced.
-    fn drift_and_predict(&mut self, st: &mut BlockState) -> f64 {
-        let n = self.parts.len();
-        let evolve_u = self.evolves_energy();
-        let next = st.slots.t_end.iter().copied().min().unwrap_or(st.cycle_len);
-        let dt_drift = (next - st.tick) as f64 * st.tick_dt;
-        for i in 0..n {
-            st.slots.active[i] = st.slots.t_end[i] == next;
-        }
-        let b = self.boundary;
-        {
-            let p = &mut self.parts;
-            for i in 0..n {
-                let mut vh = self.half.vel_half[i];
-                p.pos[i] += vh * dt_drift;
-                p.h[i] *= (p.div_v[i] * dt_drift / D as f64).exp();
-                if !st.slots.active[i] {
-                    // Continuity: d ln rho / dt = -div v.
-                    p.rho[i] *= (-p.div_v[i] * dt_drift).exp();
-                }
-                b.apply_reflecting(&mut p.pos[i], &mut vh, &mut p.acc[i], None);
-                self.half.vel_half[i] = vh;
-                // Predicted to the new time: v = v_{1/2} + a (t - t_mid).
-                let since_mid = (next as f64
-                    - 0.5 * (st.slots.t_begin[i] + st.slots.t_end[i]) as f64)
-                    * st.tick_dt;
-                p.vel[i] = vh + p.acc[i] * since_mid;
-                if evolve_u {
-                    p.u[i] = self.half.u_half[i] + p.du_dt[i] * since_mid;
-                }
-                if !st.slots.active[i] {
-                    self.scheme.predicted(p, i);
-                }
-            }
-        }
-        st.tick = next;
-        self.time = st.cycle_start + next as f64 * st.tick_dt;
-        self.step += 1;
-        dt_drift
-    }
-
-    /// Rebuilds (and re-orders) the tree as often per particle-update as the global scheme
-    /// does: after every `tree.rebuild_every` x N active updates. In between it is re-stocked.
-    fn rebuild_if_due(&mut self, st: &mut BlockState) {
-        let n = self.parts.len();
-        let n_active = st.slots.active.iter().filter(|&&a| a).count() as u64;
-        st.updates_since_rebuild += n_active;
-        if st.updates_since_rebuild >= n as u64 * self.params.tree.rebuild_every {
-            st.updates_since_rebuild = 0;
-            self.block = std::mem::take(st);
-            self.rebuild_tree();
-            *st = std::mem::take(&mut self.block);
-        }
-    }
-
-    /// CLOSING KICK of the active particles, then their end-of-step hooks; returns how many.
-    fn closing_kick(&mut self, st: &mut BlockState) -> usize {
-        let n = self.parts.len();
-        let evolve_u = self.evolves_energy();
-        let mut count = 0;
-        for i in 0..n {
-            if !st.slots.active[i] {
-                continue;
-            }
-            count += 1;
-            let dt_i = (st.slots.t_end[i] - st.slots.t_begin[i]) as f64 * st.tick_dt;
-            let p = &mut self.parts;
-            p.vel[i] = self.half.vel_half[i] + p.acc[i] * (0.5 * dt_i);
-            if evolve_u {
-                p.u[i] = self.half.u_half[i] + p.du_dt[i] * (0.5 * dt_i);
-            }
-            self.end_of_step(i, dt_i);
-        }
-        count
-    }
-
-    /// The Saitoh & Makino (2009) limiter on the tentative levels of the starting particles:
-    /// one neighbour exchange gives each starting particle the largest level around it and each
-    /// neighbour the largest starting level around it; then starting particles are pulled to
-    /// within Δ of their neighbours and inactive particles more than Δ coarser than a starting
-    /// neighbour are woken up, with the kick correction of the module doc.
-    fn limit_levels(&mut self, st: &mut BlockState) {
-        let delta = self.params.time.level_difference_max.min(255) as u8;
-        let support: Vec<f64> = if S::ACTIVE {
-            self.parts
-                .h
-                .iter()
-                .map(|h| S::Kernel::SUPPORT * h)
-                .collect()
-        } else {
-            vec![0.0; self.parts.len()]
-        };
-        self.tree.restock(&self.parts.pos, &support);
-        let (mut gathered, mut scattered) = (
-            std::mem::take(&mut st.gathered),
-            std::mem::take(&mut st.scattered),
-        );
-        neighbour_max(
-            &self.tree,
-            &self.parts.pos,
-            &support,
-            &self.boundary,
-            &st.starting,
-            &st.slots.level,
-            &mut gathered,
-            &mut scattered,
-        );
-        let evolve_u = self.evolves_energy();
-        let b = self.boundary;
-        for i in 0..self.parts.len() {
-            if st.starting[i] {
-                st.slots.level[i] = st.slots.level[i].max(gathered[i].saturating_sub(delta));
-                continue;
-            }
-            let demand = scattered[i].saturating_sub(delta);
-            if demand <= st.slots.level[i] {
-                continue;
-            }
-            let len = st.ticks(demand);
-            let new_end = (st.tick / len + 1) * len;
-            if new_end < st.slots.t_end[i] {
-                let dt_old = (st.slots.t_end[i] - st.slots.t_begin[i]) as f64 * st.tick_dt;
-                let dt_new = (new_end - st.slots.t_begin[i]) as f64 * st.tick_dt;
-                let elapsed = (st.tick - st.slots.t_begin[i]) as f64 * st.tick_dt;
-                let p = &mut self.parts;
-                // Kick correction: the opening half kick becomes a dt_new / 2.
-                let dv = p.acc[i] * (0.5 * (dt_new - dt_old));
-                self.half.vel_half[i] += dv;
-                if evolve_u {
-                    self.half.u_half[i] += p.du_dt[i] * (0.5 * (dt_new - dt_old));
-                }
-                // The drift so far, redone with the corrected half-step velocity.
-                let mut vh = self.half.vel_half[i];
-                p.pos[i] += dv * elapsed;
-                b.apply_reflecting(&mut p.pos[i], &mut vh, &mut p.acc[i], None);
-                self.half.vel_half[i] = vh;
-                st.slots.t_end[i] = new_end;
-                st.woken += 1;
-            }
-            st.slots.level[i] = demand;
-        }
-        st.gathered = gathered;
-        st.scattered = scattered;
-    }
 }

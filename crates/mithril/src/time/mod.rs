@@ -1,9 +1,10 @@
 //! Time integration and timestep criteria.
 //!
-//! - `integrators`: the four global-step integrators of `time.integrator` (leapfrog KDK and DKD,
-//!   Heun's RK2, predictor-corrector), each one function over all particles per step.
+//! - `time.integrator`: the four global-step integrators (leapfrog KDK and DKD, Heun's RK2,
+//!   predictor-corrector); the driver applies them (`simulation::integrators`), each one
+//!   function over all particles per step, with the half-step state of `HalfStep`.
 //! - `block`: hierarchical power-of-two (block) timesteps with the Saitoh & Makino (2009)
-//!   limiter, for the KDK leapfrog.
+//!   limiter, for the KDK leapfrog (applied by `simulation::block_step`).
 //!
 //! Timestep criteria (per particle, the minimum of):
 //! - Courant: dt = C h / max(c + h |div v|, v_sig / 2) (the lecture's Delta t_1, with the pairwise
@@ -12,7 +13,6 @@
 //! - energy change: dt = C_u u / |du/dt|, so u changes by at most a fraction C_u in one step.
 
 pub mod block;
-pub mod integrators;
 
 /// The step to take towards an output time `target` away when the criteria allow `dt`: all of
 /// `target` when `dt` reaches it (within round-off), half of it when `dt` would leave a sliver
@@ -30,6 +30,19 @@ pub fn land_on_output(dt: f64, target: f64) -> f64 {
 use serde::{Deserialize, Serialize};
 
 use crate::config::{Invalid, Section, check};
+use crate::math::Vector;
+use crate::particles::field::Units;
+
+crate::field_set! {
+    /// The leapfrogs' half-step state, per slot: written at the opening kick, read at the
+    /// closing one (within a global step; across sub-steps under block timesteps).
+    pub struct HalfStep<const D: usize> {
+        /// v_{n+1/2} (KDK; v_n for DKD).
+        vel_half: Vector<D> = Vector::zero() => units(Units::VELOCITY);
+        /// u_{n+1/2} (KDK; u_n for DKD).
+        u_half: f64 = 0.0 => units(Units::SPECIFIC_ENERGY);
+    }
+}
 
 /// `[time]`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]

@@ -12,7 +12,6 @@ use crate::analysis::profiles::{
 };
 use crate::error::{Error, Result};
 use crate::ics::polytrope::{density, mass_fraction};
-use crate::io::conserved::Conserved;
 use crate::particles::Particles;
 
 /// Steps `sim` with the global timestep until `t`.
@@ -89,7 +88,7 @@ pub(super) fn free_fall(tier: Tier, dir: &Path) -> Result<Outcome> {
     let mut sim = build_text::<3>(COLD_SPHERE, &[format!("ics.particles={n}")], dir)?;
     let t_ff = std::f64::consts::FRAC_PI_2 * 0.5f64.sqrt();
     let r0 = half_mass_radius(sim.parts());
-    let e0 = Conserved::of(sim.parts()).total_energy();
+    let e0 = sim.conserved().total_energy();
     let mut worst: f64 = 0.0;
     let (mut ts, mut rs) = (vec![0.0], vec![1.0]);
     for k in 1..=9 {
@@ -100,7 +99,7 @@ pub(super) fn free_fall(tier: Tier, dir: &Path) -> Result<Outcome> {
         ts.push(frac);
         rs.push(r);
     }
-    let de = ((Conserved::of(sim.parts()).total_energy() - e0) / e0).abs();
+    let de = ((sim.conserved().total_energy() - e0) / e0).abs();
     let src = "tests/self_gravity.rs (cold_sphere_free_fall)";
     let figure = Figure {
         title: format!("cold sphere free fall, N = {}", sim.parts().len()),
@@ -206,7 +205,7 @@ pub(super) fn polytrope(tier: Tier, dir: &Path) -> Result<Outcome> {
     sim.relax()?;
     let (rho0, cs0) = central(&sim, 0.02);
     let offset = rho0 / model_central(0.02) - 1.0;
-    let e0 = Conserved::of(sim.parts()).total_energy();
+    let e0 = sim.conserved().total_energy();
     let t_end = 5.0 / cs0;
     let mut worst: f64 = 0.0;
     while sim.time() < t_end * (1.0 - 1e-12) {
@@ -214,7 +213,7 @@ pub(super) fn polytrope(tier: Tier, dir: &Path) -> Result<Outcome> {
         sim.advance(dt)?;
         worst = worst.max((central(&sim, 0.02).0 / rho0 - 1.0).abs());
     }
-    let de = ((Conserved::of(sim.parts()).total_energy() - e0) / e0).abs();
+    let de = ((sim.conserved().total_energy() - e0) / e0).abs();
     let p = sim.parts();
     let r = radii(&p.pos, centre_of_mass(&p.pos, &p.mass));
     let src = "tests/polytrope.rs";
@@ -403,12 +402,12 @@ pub(super) fn evrard(tier: Tier, dir: &Path) -> Result<Outcome> {
             &[format!("ics.particles={n}")],
             &dir.join(format!("n{n}")),
         )?;
-        let e0 = Conserved::of(sim.parts()).total_energy();
+        let e0 = sim.conserved().total_energy();
         let mut de: f64 = 0.0;
         while sim.time() < 0.8 * (1.0 - 1e-12) {
             let dt = sim.timestep().min(0.8 - sim.time());
             sim.advance(dt)?;
-            let e = Conserved::of(sim.parts()).total_energy();
+            let e = sim.conserved().total_energy();
             de = de.max(((e - e0) / e0).abs());
         }
         let p = sim.parts();

@@ -39,7 +39,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use crate::error::Result;
-use crate::io::params::Parameters;
+use crate::parameters::Parameters;
 use crate::simulation::RunSummary;
 use sim::Sim;
 
@@ -319,6 +319,8 @@ static PROBLEMS: [Problem; 17] = [
 fn build_text<const D: usize>(text: &str, sets: &[String], dir: &Path) -> Result<Sim<D>> {
     let mut all = sets.to_vec();
     all.push(format!("output.dir=\"{}\"", dir.display()));
+    // The validation folder is validate's own: a rerun replaces the last one's runs.
+    all.push("output.overwrite=true".into());
     let params = Parameters::from_toml_str(text, "validate", &all)?;
     sim::new(params)
 }

@@ -4,7 +4,7 @@
 
 use crate::config::Validated;
 use crate::error::Result;
-use crate::io::params::Parameters;
+use crate::parameters::Parameters;
 use crate::simulation::{self, DynSimulation, Start};
 
 /// A simulation of any scheme and kernel.

@@ -4,8 +4,8 @@
 
 use mithril::hydro::Hydrodynamics;
 use mithril::hydro::gradh_sph::GradhSph;
-use mithril::io::params::Parameters;
 use mithril::kernel::M4;
+use mithril::parameters::Parameters;
 use mithril::simulation::{FromParameters, RunSummary, Silent, Simulation};
 
 /// A fresh output folder for test `name` under the system temp dir.
@@ -89,7 +89,7 @@ pub fn step_to<S: mithril::hydro::Hydrodynamics<3>>(
     while sim.time < t_end * (1.0 - 1e-12) {
         let dt = sim.timestep().min(t_end - sim.time);
         sim.advance(dt).expect("step");
-        let e = mithril::io::conserved::Conserved::of(&sim.parts).total_energy();
+        let e = sim.conserved().total_energy();
         worst = worst.max(((e - e0) / e0).abs());
     }
     worst

@@ -11,22 +11,10 @@
 //! (and the saved start-of-step acceleration) flipped on that axis, so the rest of the step
 //! continues in the reflected frame.
 
+use super::Simulation;
 use crate::error::Result;
 use crate::hydro::Hydrodynamics;
-use crate::math::Vector;
-use crate::particles::{FieldSet, Units};
-use crate::simulation::Simulation;
-
-crate::field_set! {
-    /// The leapfrogs' half-step state, per slot: written at the opening kick, read at the
-    /// closing one (within a global step; across sub-steps under block timesteps).
-    pub struct HalfStep<const D: usize> {
-        /// v_{n+1/2} (KDK; v_n for DKD).
-        vel_half: Vector<D> = Vector::zero() => units(Units::VELOCITY);
-        /// u_{n+1/2} (KDK; u_n for DKD).
-        u_half: f64 = 0.0 => units(Units::SPECIFIC_ENERGY);
-    }
-}
+use crate::particles::FieldSet;
 
 impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     /// Kick-drift-kick leapfrog (Quinn et al. 1997; Springel 2005 sec. 4):

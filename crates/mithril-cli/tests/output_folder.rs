@@ -1,0 +1,76 @@
+//! A fresh run never mixes its files with another run's: `mithril run` into a folder that holds
+//! a finished run's snapshots is refused with the key and the three ways out; `--overwrite`
+//! replaces the old run (and its stale files) and keeps foreign files; the restart of an
+//! interrupted run continues in its folder.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn sod() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/sod_1d.toml")
+}
+
+fn run(dir: &Path, extra: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mithril"))
+        .arg("run")
+        .arg(sod())
+        .args(["--quiet", "--set"])
+        .arg(format!("output.dir={}", toml_string(dir)))
+        .args([
+            "--set",
+            "simulation.t_end=0.02",
+            "--set",
+            "output.snapshot_dt=0.01",
+        ])
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+fn toml_string(p: &Path) -> String {
+    format!("\"{}\"", p.display())
+}
+
+#[test]
+fn a_folder_with_another_run_is_refused_unless_overwrite() {
+    let dir = std::env::temp_dir().join(format!("mithril-cli-outdir-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let first = run(&dir, &[]);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    assert!(dir.join("snapshot_0002.hdf5").exists());
+
+    let second = run(&dir, &[]);
+    let err = String::from_utf8_lossy(&second.stderr);
+    assert!(
+        !second.status.success(),
+        "a second run into {} started",
+        dir.display()
+    );
+    for words in ["output.dir", "another run", "--restart", "--overwrite"] {
+        assert!(err.contains(words), "{err:?} lacks {words:?}");
+    }
+    assert!(
+        dir.join("snapshot_0002.hdf5").exists(),
+        "the refused run removed files"
+    );
+
+    // A foreign file stays; the old run's files and a stale temporary file go.
+    std::fs::write(dir.join("notes.txt"), "mine").unwrap();
+    std::fs::write(dir.join("snapshot_0007.hdf5"), "an old run's").unwrap();
+    std::fs::write(dir.join("snapshot_0003.tmp"), "a killed write").unwrap();
+    let third = run(&dir, &["--overwrite"]);
+    assert!(
+        third.status.success(),
+        "{}",
+        String::from_utf8_lossy(&third.stderr)
+    );
+    assert!(dir.join("notes.txt").exists());
+    assert!(!dir.join("snapshot_0007.hdf5").exists());
+    assert!(!dir.join("snapshot_0003.tmp").exists());
+    assert!(dir.join("snapshot_0002.hdf5").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

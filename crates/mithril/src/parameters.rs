@@ -1,0 +1,300 @@
+//! The parameter file: TOML, one section per module, each section a typed serde struct owned
+//! by the module that uses it (`eos::Params`, `hydro::Params`, ...).
+//!
+//! Loading keeps the file's spans so that every error names the key *and* its position:
+//! `run.toml:7:1: eos.gama: unknown key; did you mean `gamma`?`. Command-line overrides
+//! (`--set eos.gamma=1.4`) are spliced into the parsed document before typing, so an override
+//! is checked exactly like a key in the file, and its errors point at the `--set`.
+
+use std::path::Path;
+
+use serde::Serialize;
+use toml::de::DeTable;
+
+use crate::boundary;
+use crate::config::{Decoder, Invalid, ParamError, Section, Validated, suggestion};
+use crate::eos;
+use crate::gravity;
+use crate::hydro;
+use crate::ics;
+
+use crate::io::OutputParams;
+use crate::particles::{ParticleKind, Particles};
+use crate::simulation::params::{RelaxationParams, SimulationParams};
+use crate::time;
+use crate::tree;
+use crate::units;
+use crate::viscosity;
+
+/// The whole parameter set, resolved (defaults filled in) and validated.
+#[derive(Debug, Clone, Serialize, Default)]
+pub struct Parameters {
+    pub simulation: SimulationParams,
+    pub units: units::Params,
+    pub relaxation: RelaxationParams,
+    pub output: OutputParams,
+    pub hydro: hydro::Params,
+    pub eos: eos::Params,
+    pub viscosity: viscosity::Params,
+    pub conductivity: viscosity::conductivity::Params,
+    pub time: time::Params,
+    pub tree: tree::Params,
+    pub gravity: gravity::Params,
+    pub boundary: boundary::Params,
+    pub ics: ics::Params,
+    pub glass: ics::glass::Params,
+}
+
+/// The top-level sections, for "did you mean" on a misspelt section name.
+const SECTIONS: &[&str] = &[
+    "simulation",
+    "units",
+    "relaxation",
+    "output",
+    "hydro",
+    "eos",
+    "viscosity",
+    "conductivity",
+    "time",
+    "tree",
+    "gravity",
+    "boundary",
+    "ics",
+    "glass",
+];
+
+impl Parameters {
+    /// Reads, overrides, types and validates a parameter file.
+    pub fn load(path: &Path, overrides: &[String]) -> Result<Validated<Self>, ParamError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ParamError {
+            location: path.display().to_string(),
+            key: String::new(),
+            message: format!("cannot read parameter file: {e}"),
+        })?;
+        Self::from_toml_str(&text, &path.display().to_string(), overrides)
+    }
+
+    /// As `load`, from text; `origin` names the source in error messages.
+    pub fn from_toml_str(
+        text: &str,
+        origin: &str,
+        overrides: &[String],
+    ) -> Result<Validated<Self>, ParamError> {
+        let mut decoder = Decoder::new(text, origin);
+        let mut doc: DeTable<'_> = decoder.parse_document()?;
+        for o in overrides {
+            decoder.apply_override(&mut doc, o)?;
+        }
+
+        let mut params = Parameters::default();
+        for (key, value) in doc.iter() {
+            let name = key.get_ref().as_ref();
+            let v = value.clone();
+            match name {
+                "simulation" => params.simulation = decoder.decode(v, "simulation")?,
+                "units" => params.units = decoder.decode(v, "units")?,
+                "relaxation" => params.relaxation = decoder.decode(v, "relaxation")?,
+                "output" => params.output = decoder.decode(v, "output")?,
+                "hydro" => params.hydro = decoder.decode(v, "hydro")?,
+                "eos" => params.eos = decoder.decode(v, "eos")?,
+                "viscosity" => params.viscosity = decoder.decode(v, "viscosity")?,
+                "conductivity" => params.conductivity = decoder.decode(v, "conductivity")?,
+                "time" => params.time = decoder.decode(v, "time")?,
+                "tree" => params.tree = decoder.decode(v, "tree")?,
+                "gravity" => params.gravity = decoder.decode(v, "gravity")?,
+                "boundary" => params.boundary = decoder.decode(v, "boundary")?,
+                "ics" => params.ics = ics::Params::decode(&decoder, v)?,
+                "glass" => params.glass = decoder.decode(v, "glass")?,
+                other => {
+                    return Err(ParamError {
+                        location: decoder.locate_span(other, Some(key.span())),
+                        key: other.to_string(),
+                        message: format!("unknown section{}", suggestion(other, SECTIONS)),
+                    });
+                }
+            }
+        }
+        params
+            .validated()
+            .map_err(|inv| decoder.error_at_key(&doc, inv.key, inv.message))
+    }
+
+    /// Every range and consistency check: each section's own (`Section::validate`), then the
+    /// rules across sections, each kept by the module that owns it.
+    pub fn validate(&self) -> Result<(), Invalid> {
+        let d = self.simulation.dimensions;
+        self.simulation.validate(d)?;
+        self.units.validate(d)?;
+        self.relaxation.validate(d)?;
+        self.output.validate(d)?;
+        self.hydro.validate(d)?;
+        self.eos.validate(d)?;
+        self.viscosity.validate(d)?;
+        self.conductivity.validate(d)?;
+        self.time.validate(d)?;
+        self.tree.validate(d)?;
+        self.gravity.validate(d)?;
+        self.hydro.validate_with(&self.eos, self.gravity.enabled)?;
+        self.boundary.validate(d)?;
+        self.gravity.validate_with(&self.boundary)?;
+        self.ics.validate(d, &self.boundary, &self.eos)?;
+        self.glass.validate(d)?;
+        Ok(())
+    }
+
+    /// Fills in what other sections imply: G from `[units]` unless `gravity.constant` is set.
+    fn resolve(&mut self) {
+        if self.gravity.constant.is_none() {
+            self.gravity.constant = Some(self.units.gravitational_constant());
+        }
+    }
+
+    /// Resolves and validates a parameter set (from a file or built or changed in code).
+    pub fn validated(mut self) -> Result<Validated<Self>, Invalid> {
+        self.resolve();
+        self.validate()?;
+        Ok(Validated::new(self))
+    }
+
+    /// The initial particles of `[ics]` (see `ics::generate`).
+    pub fn initial_particles<const D: usize>(&self) -> crate::error::Result<Particles<D>> {
+        ics::generate::<D>(
+            &self.ics,
+            &self.glass,
+            &self.boundary,
+            &self.eos,
+            self.hydro.eta,
+            if self.hydro.scheme == hydro::SchemeKind::None {
+                ParticleKind::Body
+            } else {
+                ParticleKind::Gas
+            },
+        )
+    }
+
+    /// The resolved parameters as TOML text (what `mithril check` prints and runs store).
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).expect("parameters always serialise to TOML")
+    }
+
+    /// The resolved parameters as a TOML table (for snapshot `Parameters` groups).
+    pub fn to_toml_table(&self) -> toml::Table {
+        toml::Table::try_from(self).expect("parameters always serialise to a TOML table")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ics::glass::cache;
+
+    /// Each self-gravity kind, from a parameter file through `generate`.
+    #[test]
+    fn gravity_kinds_generate_from_a_parameter_file() {
+        let head = "[simulation]\ndimensions = 3\n[eos]\ngamma = 2.0\n";
+        let periodic = "[boundary]\nbox_min = [0.0, 0.0, 0.0]\nbox_max = [1.0, 1.0, 1.0]\n\
+                        x = \"periodic\"\ny = \"periodic\"\nz = \"periodic\"\n";
+        let cases = [
+            ("kind = \"plummer\"\nparticles = 500", "", 500, 500),
+            ("kind = \"cold_sphere\"\nparticles = 2000", "", 1900, 2100),
+            (
+                "kind = \"evrard\"\nparticles = 2000\nlattice = \"hcp\"",
+                "",
+                1900,
+                2100,
+            ),
+            ("kind = \"polytrope\"\nparticles = 2000", "", 1900, 2100),
+            ("kind = \"jeans_wave\"\nresolution = 8", periodic, 512, 512),
+        ];
+        for (ics, boundary, lo, hi) in cases {
+            let text = format!("{head}{boundary}[ics]\n{ics}\n");
+            let params = Parameters::from_toml_str(&text, "run.toml", &[]).unwrap();
+            let parts = params.initial_particles::<3>().unwrap();
+            let n = parts.len();
+            assert!((lo..=hi).contains(&n), "{ics}: {n} particles");
+            assert!((parts.total_mass() - 1.0).abs() < 1e-12, "{ics}");
+            assert!(parts.h.iter().all(|h| *h > 0.0 && h.is_finite()), "{ics}");
+            assert!(parts.u.iter().all(|u| *u >= 0.0 && u.is_finite()), "{ics}");
+            let ids: std::collections::HashSet<u64> = parts.id.iter().copied().collect();
+            assert_eq!(ids.len(), n, "{ics}: ids are unique");
+            // A 3D parameter set run in 2D is refused, not mangled.
+            assert!(params.initial_particles::<2>().is_err(), "{ics}");
+        }
+    }
+
+    /// `lattice = "glass"` through a parameter file: the tile is written to `glass.file`, read
+    /// back by a second run, and repeated over the box at the requested spacing.
+    #[test]
+    fn glass_lattice_from_a_parameter_file_with_a_cached_tile() {
+        let dir = std::env::temp_dir().join("mithril-glass-test");
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("tile_2d.hdf5");
+        let _ = std::fs::remove_file(&file);
+        let text = format!(
+            "[simulation]\ndimensions = 2\n[boundary]\nbox_min = [0.0, 0.0]\nbox_max = [2.0, 1.0]\n\
+             x = \"periodic\"\ny = \"periodic\"\n[glass]\ntile = 16\nsteps = 100\nseed = 7\n\
+             file = \"{}\"\n[ics]\nkind = \"lattice\"\nlattice = \"glass\"\nresolution = 64\n",
+            file.display()
+        );
+        let params = Parameters::from_toml_str(&text, "glass.toml", &[]).unwrap();
+        let a = params.initial_particles::<2>().unwrap();
+        assert!(file.is_file(), "the tile is written");
+        // A box of 2 x 1 tiles of 16^2 at dx = 2/64: (64 x 32) points, the whole tile copies.
+        assert_eq!(a.len(), 64 * 32);
+        assert!(
+            a.pos
+                .iter()
+                .all(|x| x[0] >= 0.0 && x[0] < 2.0 && x[1] >= 0.0 && x[1] < 1.0)
+        );
+        assert!((a.total_mass() - 2.0).abs() < 1e-12);
+        // Not a lattice: nearest-neighbour distances spread, none collapse.
+        let mut dmin = f64::INFINITY;
+        for i in 0..200 {
+            for j in 0..a.len() {
+                if i != j {
+                    dmin = dmin.min((a.pos[i] - a.pos[j]).norm());
+                }
+            }
+        }
+        assert!(dmin > 0.5 / 32.0, "closest pair {dmin}");
+        // The second run reads the file: same points, even with the cache cleared.
+        cache().lock().unwrap().clear();
+        let b = params.initial_particles::<2>().unwrap();
+        assert_eq!(a.pos, b.pos);
+        // A tile of the wrong size in the file is an error naming glass.file.
+        cache().lock().unwrap().clear();
+        let mut wrong = params.clone().into_inner();
+        wrong.glass.tile = 8;
+        let err = wrong.initial_particles::<2>().unwrap_err().to_string();
+        assert!(err.contains("glass.file"), "{err}");
+    }
+
+    /// G comes from `[units]` unless given: 1 in the default dimensionless units, the cgs
+    /// value in cgs, 4.3009e-3 pc (km/s)^2 / M_sun in the star-formation units.
+    #[test]
+    fn gravitational_constant_follows_the_units_unless_given() {
+        let boxed = "[boundary]\nbox_min = [0.0, 0.0, 0.0]\nbox_max = [1.0, 1.0, 1.0]\n";
+        let g = |text: &str| {
+            Parameters::from_toml_str(&format!("{boxed}{text}"), "run.toml", &[])
+                .unwrap()
+                .gravity
+                .constant
+                .unwrap()
+        };
+        assert_eq!(g(""), 1.0);
+        assert_eq!(g("[units]\nsystem = \"cgs\"\n"), crate::units::G_CGS);
+        let sf = g("[units]\nsystem = \"star_formation\"\n");
+        assert!((sf / 4.300_917e-3 - 1.0).abs() < 1e-5, "{sf}");
+        assert_eq!(
+            g("[units]\nsystem = \"star_formation\"\n[gravity]\nconstant = 2.5\n"),
+            2.5
+        );
+        let err = Parameters::from_toml_str("[units]\nlength_cm = 3.0\n", "run.toml", &[])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("units.length_cm") && err.contains("custom"),
+            "{err}"
+        );
+    }
+}
