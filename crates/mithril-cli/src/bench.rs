@@ -48,6 +48,8 @@ t_end = 0.1
 [output]
 dir = "{out}"
 snapshot_dt = 1.0
+# The bench's own scratch folder: a leftover of an interrupted bench is replaced.
+overwrite = true
 [eos]
 gamma = 1.6666666666666667
 [boundary]

@@ -3,17 +3,18 @@
 mod bench;
 mod validate;
 
+use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use mithril::parameters::Parameters;
-use mithril::simulation::{self, Monitor};
+use mithril::simulation::{self, Monitor, StepReport};
 
 #[derive(Parser)]
 #[command(
@@ -50,6 +51,9 @@ enum Command {
         /// No progress bar; only errors are printed.
         #[arg(long, short)]
         quiet: bool,
+        /// In a batch job (standard error not a terminal): seconds between progress lines.
+        #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
+        log_every: f64,
     },
     /// Measure particle-updates per second per thread (3D Sedov, global timestep) and
     /// tree-gravity particles per second per thread (Plummer sphere, p99 error <= 1e-3).
@@ -101,10 +105,18 @@ enum Command {
     },
 }
 
-/// Progress bar over simulated time, with the step and timestep in its message.
+/// How a run reports its progress on standard error: a progress bar over simulated time on a
+/// terminal; in a batch job (standard error not a terminal) one line every `log_every`
+/// seconds with step, t, dt, wall time, particle-updates/s and the ETA, which a scheduler's
+/// log file keeps readable.
 struct Progress {
     bar: ProgressBar,
     quiet: bool,
+    /// Seconds between progress lines in batch mode (`None`: a terminal, the bar).
+    log_every: Option<f64>,
+    started: Instant,
+    last_line: Instant,
+    last: Option<StepReport>,
     /// Set by SIGINT or SIGTERM.
     stop: Arc<AtomicBool>,
 }
@@ -112,8 +124,9 @@ struct Progress {
 const TICKS: u64 = 10_000;
 
 impl Progress {
-    fn new(quiet: bool) -> Self {
-        let bar = if quiet {
+    fn new(quiet: bool, log_every: f64) -> Self {
+        let batch = !std::io::stderr().is_terminal();
+        let bar = if quiet || batch {
             ProgressBar::hidden()
         } else {
             let bar =
@@ -128,11 +141,52 @@ impl Progress {
             bar.enable_steady_tick(Duration::from_millis(500));
             bar
         };
+        let now = Instant::now();
         Self {
             bar,
             quiet,
+            log_every: (batch && !quiet).then_some(log_every),
+            started: now,
+            last_line: now,
+            last: None,
             stop: Arc::new(AtomicBool::new(false)),
         }
+    }
+
+    /// "step 120  t = 1.2e-1 / 2.0e-1  dt = 1.0e-3  wall 0:00:12  2.1e5 updates/s  ETA 0:00:08".
+    fn batch_line(&self, r: &StepReport) -> String {
+        let wall = self.started.elapsed().as_secs_f64();
+        let rate = if wall > 0.0 {
+            r.updates as f64 / wall
+        } else {
+            0.0
+        };
+        let eta = if r.time > 0.0 && r.t_end > r.time {
+            hms(wall * (r.t_end - r.time) / r.time)
+        } else {
+            "-".into()
+        };
+        format!(
+            "step {}  t = {:.4e} / {:.4e}  dt = {:.3e}  wall {}  {:.3e} updates/s  ETA {eta}",
+            r.step,
+            r.time,
+            r.t_end,
+            r.dt,
+            hms(wall),
+            rate
+        )
+    }
+
+    /// The last line of a run: wall time and mean particle-updates/s.
+    fn final_line(&self) -> Option<String> {
+        let r = self.last?;
+        let wall = self.started.elapsed().as_secs_f64();
+        Some(format!(
+            "wall time {} ({wall:.1} s), {} particle-updates, {:.3e} updates/s on average",
+            hms(wall),
+            r.updates,
+            r.updates as f64 / wall.max(1e-9)
+        ))
     }
 
     /// SIGINT and SIGTERM from now on ask the run to stop at the end of its step.
@@ -157,15 +211,25 @@ impl Monitor for Progress {
         }
     }
 
-    fn step(&mut self, time: f64, t_end: f64, step: u64, dt: f64) {
-        let frac = if t_end > 0.0 {
-            (time / t_end).clamp(0.0, 1.0)
+    fn step(&mut self, r: &StepReport) {
+        self.last = Some(*r);
+        if let Some(every) = self.log_every {
+            if self.last_line.elapsed().as_secs_f64() >= every {
+                self.last_line = Instant::now();
+                eprintln!("mithril: {}", self.batch_line(r));
+            }
+            return;
+        }
+        let frac = if r.t_end > 0.0 {
+            (r.time / r.t_end).clamp(0.0, 1.0)
         } else {
             1.0
         };
         self.bar.set_position((frac * TICKS as f64) as u64);
-        self.bar
-            .set_message(format!("t = {time:.4e} step {step} dt = {dt:.3e}"));
+        self.bar.set_message(format!(
+            "t = {:.4e} step {} dt = {:.3e}",
+            r.time, r.step, r.dt
+        ));
     }
 
     fn stop_requested(&mut self) -> bool {
@@ -175,6 +239,12 @@ impl Monitor for Progress {
     fn finish(&mut self) {
         self.bar.finish_and_clear();
     }
+}
+
+/// Seconds as h:mm:ss.
+fn hms(seconds: f64) -> String {
+    let s = seconds.max(0.0).round() as u64;
+    format!("{}:{:02}:{:02}", s / 3600, (s / 60) % 60, s % 60)
 }
 
 /// Exit status of a run stopped by a signal after writing its checkpoint.
@@ -233,12 +303,17 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             threads,
             overwrite,
             quiet,
+            log_every,
         } => {
             set_threads(threads)?;
             if overwrite {
                 set.push("output.overwrite=true".into());
             }
-            let mut progress = Progress::new(quiet).stop_on_signals()?;
+            anyhow::ensure!(
+                log_every > 0.0 && log_every.is_finite(),
+                "--log-every: must be a positive number of seconds, got {log_every}"
+            );
+            let mut progress = Progress::new(quiet, log_every).stop_on_signals()?;
             let summary = match (&params, &restart) {
                 (_, Some(dir)) => simulation::restart(dir, &set, &mut progress)?,
                 (Some(params), None) => {
@@ -274,6 +349,9 @@ fn execute(cli: Cli) -> Result<ExitCode> {
                     summary.snapshots.len(),
                     rel
                 );
+                if let Some(line) = progress.final_line() {
+                    eprintln!("mithril: {line}");
+                }
             }
         }
         Command::Validate {

@@ -74,3 +74,35 @@ fn a_folder_with_another_run_is_refused_unless_overwrite() {
     assert!(dir.join("snapshot_0002.hdf5").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// In a batch job (standard error a file, as here) the run prints a progress line every
+/// `--log-every` seconds, with the step, t, dt, wall time, rate and ETA, and ends with the wall
+/// time and the mean rate.
+#[test]
+fn batch_runs_log_progress_lines_and_a_final_rate() {
+    let dir = std::env::temp_dir().join(format!("mithril-cli-batchlog-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = Command::new(env!("CARGO_BIN_EXE_mithril"))
+        .arg("run")
+        .arg(sod())
+        .args(["--log-every", "0.000001", "--set"])
+        .arg(format!("output.dir={}", toml_string(&dir)))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    let lines: Vec<&str> = err
+        .lines()
+        .filter(|l| l.contains("updates/s  ETA"))
+        .collect();
+    assert!(lines.len() > 10, "{err}");
+    for words in ["step ", "t = ", "/ 2.0000e-1", "dt = ", "wall 0:00:0"] {
+        assert!(lines[0].contains(words), "{:?} lacks {words:?}", lines[0]);
+    }
+    let last = err.lines().last().unwrap();
+    assert!(
+        last.contains("wall time") && last.contains("updates/s on average"),
+        "{last}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

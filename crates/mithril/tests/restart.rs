@@ -17,8 +17,8 @@ struct StopAfter {
 
 impl Monitor for StopAfter {
     fn log(&mut self, _: &str) {}
-    fn step(&mut self, _: f64, _: f64, step: u64, _: f64) {
-        self.last = step;
+    fn step(&mut self, r: &simulation::StepReport) {
+        self.last = r.step;
     }
     fn stop_requested(&mut self) -> bool {
         self.last == self.at
@@ -205,7 +205,7 @@ fn damaged_checkpoint_falls_back_to_the_previous_one() {
         fn log(&mut self, m: &str) {
             self.0.push(m.to_string());
         }
-        fn step(&mut self, _: f64, _: f64, _: u64, _: f64) {}
+        fn step(&mut self, _: &simulation::StepReport) {}
     }
     let mut log = Log(Vec::new());
     let rest = simulation::restart(&cut_dir, &[], &mut log).unwrap();

@@ -45,7 +45,7 @@ pub trait Monitor {
     /// A line for the run log.
     fn log(&mut self, message: &str);
     /// Called after every step.
-    fn step(&mut self, time: f64, t_end: f64, step: u64, dt: f64);
+    fn step(&mut self, report: &StepReport);
     /// Asked after every step: true makes the run write a checkpoint and stop (the command
     /// line answers true after SIGINT or SIGTERM).
     fn stop_requested(&mut self) -> bool {
@@ -55,12 +55,23 @@ pub trait Monitor {
     fn finish(&mut self) {}
 }
 
+/// Where a run stands after a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    pub time: f64,
+    pub t_end: f64,
+    pub step: u64,
+    pub dt: f64,
+    /// Particle-updates done since the run (or the restart) began, this process.
+    pub updates: u64,
+}
+
 /// A monitor that stays silent (tests, `--quiet`).
 pub struct Silent;
 
 impl Monitor for Silent {
     fn log(&mut self, _: &str) {}
-    fn step(&mut self, _: f64, _: f64, _: u64, _: f64) {}
+    fn step(&mut self, _: &StepReport) {}
 }
 
 /// What a finished run leaves behind.
@@ -706,6 +717,16 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         })
     }
 
+    fn step_report(&self, t_end: f64, dt: f64, updates_at_start: u64) -> StepReport {
+        StepReport {
+            time: self.time,
+            t_end,
+            step: self.step,
+            dt,
+            updates: self.updates - updates_at_start,
+        }
+    }
+
     /// The conserved quantities: the particles' (`Conserved::of`) and every module's terms
     /// (`PhysicsModule::conserved`; gravity's is the potential energy).
     pub fn conserved(&self) -> Conserved {
@@ -724,6 +745,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     /// The step loop: snapshots at t = 0, every `output.snapshot_dt` and at `t_end`.
     pub fn run(&mut self, monitor: &mut dyn Monitor) -> Result<RunSummary> {
         let t_end = self.params.simulation.t_end;
+        let updates_at_start = self.updates;
         monitor.log(&format!(
             "{} particles in {D}D, kernel {}, t_end = {t_end}, output in {}",
             self.parts.len(),
@@ -779,7 +801,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                 if self.step % self.params.output.conserved_every == 0 {
                     self.log_row(r.dt)?;
                 }
-                monitor.step(self.time, t_end, self.step, r.dt);
+                monitor.step(&self.step_report(t_end, r.dt, updates_at_start));
                 if r.synchronised
                     && !r.lands_on_end
                     && !snap_is_end
@@ -811,7 +833,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             if self.step % self.params.output.conserved_every == 0 {
                 self.log_row(dt)?;
             }
-            monitor.step(self.time, t_end, self.step, dt);
+            monitor.step(&self.step_report(t_end, dt, updates_at_start));
             if !landing_on_end && !snap_is_end && self.time >= next_snap * (1.0 - 1e-12) {
                 self.write_due_snapshot()?;
             }
