@@ -136,7 +136,8 @@ impl Parameters {
         self.gravity.validate(d)?;
         self.hydro.validate_with(&self.eos, self.gravity.enabled)?;
         self.boundary.validate(d)?;
-        self.gravity.validate_with(&self.boundary)?;
+        self.gravity
+            .validate_with(&self.boundary, self.hydro.scheme == hydro::SchemeKind::None)?;
         self.ics.validate(d, &self.boundary, &self.eos)?;
         self.glass.validate(d)?;
         Ok(())

@@ -517,3 +517,13 @@ lattice = "glass"
     let err = error_of(text, &[]);
     assert!(err.contains("ics.particles"), "{err}");
 }
+
+#[test]
+fn collisionless_bodies_need_a_positive_softening() {
+    let plummer = include_str!("../../../examples/plummer.toml");
+    let err = error_of(plummer, &["gravity.softening=0.0"]);
+    assert!(
+        err.contains("gravity.softening: must be positive for collisionless bodies"),
+        "{err}"
+    );
+}

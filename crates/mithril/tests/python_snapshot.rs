@@ -79,16 +79,17 @@ fn set_known_fields<const D: usize>(p: &mut Particles<D>) {
     }
 }
 
-fn run_check(path: &Path, count: usize, dims: usize) {
-    let script = workspace_root().join("scripts/check_snapshot.py");
+/// Runs `scripts/<script>` with `args`; panics with its output unless it succeeds, and returns
+/// its standard output.
+fn run_script(script: &str, args: &[&str]) -> String {
+    let script = workspace_root().join("scripts").join(script);
     let python = python();
     let out = python_command()
         .arg(&script)
-        .arg(path)
-        .args(["--count", &count.to_string(), "--dims", &dims.to_string()])
+        .args(args)
         .output()
         .unwrap_or_else(|e| panic!("cannot run {}: {e} (run scripts/setup)", python.display()));
-    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
         out.status.success(),
@@ -97,9 +98,19 @@ fn run_check(path: &Path, count: usize, dims: usize) {
         script.display(),
         out.status
     );
+    stdout
+}
+
+fn run_check(path: &Path, count: usize, dims: usize) {
+    let (count, dims) = (count.to_string(), dims.to_string());
+    let path = path.to_str().unwrap();
+    let stdout = run_script(
+        "check_snapshot.py",
+        &[path, "--count", &count, "--dims", &dims],
+    );
     assert!(
         stdout.contains("check_snapshot: OK"),
-        "unexpected output:\n{stdout}\n{stderr}"
+        "unexpected output:\n{stdout}"
     );
     println!("{stdout}");
 }
@@ -186,25 +197,11 @@ fn snapshot_1d_reads_with_h5py_and_yt() {
     run_check(&path, n, 1);
 }
 
-/// Runs a script of `scripts/` on a snapshot and parses the JSON line it prints.
+/// Runs a script of `scripts/` and parses the JSON line it prints last.
 fn script_json(script: &str, args: &[&str]) -> serde_json::Value {
-    let script = workspace_root().join("scripts").join(script);
-    let python = python();
-    let out = python_command()
-        .arg(&script)
-        .args(args)
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run {}: {e} (run scripts/setup)", python.display()));
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        out.status.success(),
-        "{} failed ({}):\nstdout:\n{stdout}\nstderr:\n{stderr}",
-        script.display(),
-        out.status
-    );
+    let stdout = run_script(script, args);
     let line = stdout.lines().last().unwrap_or_default();
-    serde_json::from_str(line).unwrap_or_else(|e| panic!("{e}: {stdout}\n{stderr}"))
+    serde_json::from_str(line).unwrap_or_else(|e| panic!("{e}: {stdout}"))
 }
 
 /// A uniform periodic lattice (24^3, rho = 1 M_sun/pc^3, a box centred on the origin, in the

@@ -72,13 +72,25 @@ impl Default for Params {
 }
 
 impl Params {
-    /// What self-gravity needs of the boundaries: Ewald summation in a periodic cube (all
-    /// three axes), and no mirror walls.
-    pub fn validate_with(&self, boundary: &crate::boundary::Params) -> Result<(), Invalid> {
+    /// What self-gravity needs of the other sections: Ewald summation in a periodic cube (all
+    /// three axes), no mirror walls, and a positive softening length when the particles are
+    /// collisionless bodies (`bodies`).
+    pub fn validate_with(
+        &self,
+        boundary: &crate::boundary::Params,
+        bodies: bool,
+    ) -> Result<(), Invalid> {
         use crate::boundary::BoundaryKind;
         if !self.enabled {
             return Ok(());
         }
+        // Collisionless bodies (`bodies`) are softened with `softening`, and their acceleration
+        // timestep C_a sqrt(eps / |a|) uses it: with eps = 0 it would be 0 at once.
+        check(!bodies || self.softening > 0.0, "gravity.softening", || {
+            "must be positive for collisionless bodies (hydro.scheme = \"none\"): it is \
+             their Plummer softening length and sets their acceleration timestep"
+                .into()
+        })?;
         let kinds = boundary.kinds();
         let periodic = kinds
             .iter()

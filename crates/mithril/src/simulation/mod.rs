@@ -74,6 +74,15 @@ impl Monitor for Silent {
     fn step(&mut self, _: &StepReport) {}
 }
 
+/// The particle that sets the global timestep and the criterion that does (`timestep_limit`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimestepLimit {
+    pub slot: usize,
+    pub id: u64,
+    pub dt: f64,
+    pub criterion: String,
+}
+
 /// What a finished run leaves behind.
 #[derive(Debug, Clone)]
 pub struct RunSummary {
@@ -615,6 +624,94 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         dt.min(tp.dt_max)
     }
 
+    /// Which particle sets the global timestep, and by which criterion: for the error of a run
+    /// whose step has collapsed or that runs out of `simulation.max_steps`.
+    pub fn timestep_limit(&self) -> TimestepLimit {
+        let (dt, i) = (0..self.parts.len())
+            .into_par_iter()
+            .map(|i| (self.particle_timestep(i), i))
+            .reduce(
+                || (f64::INFINITY, usize::MAX),
+                |a, b| {
+                    if b.0 < a.0 || (b.0 == a.0 && b.1 < a.1) {
+                        b
+                    } else {
+                        a
+                    }
+                },
+            );
+        if i == usize::MAX {
+            return TimestepLimit {
+                slot: 0,
+                id: 0,
+                dt,
+                criterion: "time.dt_max".into(),
+            };
+        }
+        let tp = &self.params.time;
+        let p = &self.parts;
+        let mut criteria = vec![(
+            self.scheme.timestep(p, i),
+            format!(
+                "Courant (time.courant = {}: h = {:.3e}, sound speed {:.3e}, div v = {:.3e}, \
+                 signal velocity {:.3e})",
+                tp.courant, p.h[i], p.sound_speed[i], p.div_v[i], p.v_signal[i]
+            ),
+        )];
+        let a = p.acc[i].norm();
+        if a > 0.0 {
+            criteria.push((
+                tp.accel * (p.h[i] / a).sqrt(),
+                format!(
+                    "acceleration (time.accel = {}: |a| = {a:.3e}, h = {:.3e})",
+                    tp.accel, p.h[i]
+                ),
+            ));
+        }
+        let du = p.du_dt[i].abs();
+        if du > 0.0 && p.u[i] > 0.0 {
+            criteria.push((
+                tp.energy * p.u[i] / du,
+                format!(
+                    "energy (time.energy = {}: u = {:.3e}, du/dt = {:.3e})",
+                    tp.energy, p.u[i], p.du_dt[i]
+                ),
+            ));
+        }
+        for m in &self.modules {
+            criteria.push((m.timestep(p, i), format!("the {} module", m.name())));
+        }
+        criteria.push((tp.dt_max, "time.dt_max".into()));
+        let criterion = criteria
+            .into_iter()
+            .fold((f64::INFINITY, String::new()), |best, c| {
+                if c.0 < best.0 { c } else { best }
+            })
+            .1;
+        TimestepLimit {
+            slot: i,
+            id: p.id[i],
+            dt,
+            criterion,
+        }
+    }
+
+    /// A run that cannot reach t_end: the particle that sets the step, in a physics error with
+    /// a diagnostic snapshot.
+    fn runaway(&self, why: String) -> Error {
+        let limit = self.timestep_limit();
+        self.with_diagnostic(Error::Physics {
+            message: format!(
+                "{why}; the timestep dt = {:.3e} is set by particle id {} through the {} criterion",
+                limit.dt, limit.id, limit.criterion
+            ),
+            id: limit.id,
+            step: self.step,
+            time: self.time,
+            snapshot: String::new(),
+        })
+    }
+
     /// The global timestep: the minimum over particles of `particle_timestep`.
     pub fn timestep(&self) -> f64 {
         (0..self.parts.len())
@@ -780,7 +877,14 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         };
         let max_steps = self.params.simulation.max_steps;
         let block = self.params.time.block_levels > 1;
-        while self.time < t_end && (max_steps == 0 || self.step < max_steps) {
+        while self.time < t_end {
+            if max_steps > 0 && self.step >= max_steps {
+                return Err(self.runaway(format!(
+                    "simulation.max_steps = {max_steps} steps taken at t = {:.6e} before \
+                     t_end = {t_end}",
+                    self.time
+                )));
+            }
             let to_end = t_end - self.time;
             let next_snap = self.next_snapshot_time();
             // A snapshot due within round-off of t_end is the final one.
@@ -815,14 +919,11 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                 continue;
             }
             let dt = crate::time::land_on_output(self.timestep(), target);
-            if !(dt > 0.0) {
-                return Err(Error::Physics {
-                    message: format!("timestep collapsed to {dt:e}"),
-                    id: 0,
-                    step: self.step,
-                    time: self.time,
-                    snapshot: String::new(),
-                });
+            if !(dt > 1e-12 * to_end) {
+                return Err(self.runaway(format!(
+                    "timestep collapsed: dt = {dt:.3e} is below 1e-12 of the remaining time \
+                     t_end - t = {to_end:.3e}"
+                )));
             }
             let landing_on_end = dt == to_end;
             self.advance(dt)?;

@@ -12,7 +12,8 @@ pub struct SimulationParams {
     pub dimensions: usize,
     /// End time of the run.
     pub t_end: f64,
-    /// Stop after this many steps even if t_end is not reached (0 = no limit).
+    /// A run that needs more steps than this to reach t_end stops with an error naming the
+    /// particle that sets the timestep (0 = no limit): the guard against runaway timesteps.
     pub max_steps: u64,
 }
 
@@ -21,7 +22,7 @@ impl Default for SimulationParams {
         Self {
             dimensions: 3,
             t_end: 1.0,
-            max_steps: 0,
+            max_steps: 100_000_000,
         }
     }
 }
