@@ -266,8 +266,21 @@ fn main() -> ExitCode {
     }
 }
 
+/// `--threads`: at least 1; more than the cores available is capped to them, with a message
+/// (oversubscribed threads only slow the loops down).
 fn set_threads(threads: Option<usize>) -> Result<()> {
-    if let Some(n) = threads {
+    if let Some(mut n) = threads {
+        anyhow::ensure!(n >= 1, "--threads: must be at least 1, got {n}");
+        if let Ok(cores) = std::thread::available_parallelism()
+            && n > cores.get()
+        {
+            eprintln!(
+                "mithril: --threads {n} is more than the {} cores available: using {}",
+                cores.get(),
+                cores.get()
+            );
+            n = cores.get();
+        }
         rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build_global()

@@ -527,3 +527,36 @@ fn collisionless_bodies_need_a_positive_softening() {
         "{err}"
     );
 }
+
+#[test]
+fn a_shock_tube_side_needs_ten_particles() {
+    let err = error_of(SOD, &["ics.particles_left=6"]);
+    assert!(
+        err.contains("ics.particles_left: the left state has 6 particles"),
+        "{err}"
+    );
+    // 400 particles on 0.5 on the left and a density ratio of 200 in 1D: dx = 0.25 on the
+    // right, 2 particles on its 0.5.
+    let err = error_of(SOD, &["ics.right.density=0.005"]);
+    assert!(
+        err.contains("ics.right.density: the right state gets 2.0 particles"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_particle_count_beyond_the_machine_is_refused_before_allocating() {
+    let sedov = include_str!("../../../examples/sedov_3d.toml");
+    // 10^6 per side: 1e18 particles, about 6e20 bytes.
+    let err = error_of(sedov, &["ics.resolution=1000000"]);
+    assert!(
+        err.contains("ics.resolution") && err.contains("1.000e18 particles") && err.contains("EiB"),
+        "{err}"
+    );
+    let plummer = include_str!("../../../examples/plummer.toml");
+    let err = error_of(plummer, &["ics.particles=18446744073709551615"]);
+    assert!(
+        err.contains("ics.particles") && err.contains("particles"),
+        "{err}"
+    );
+}

@@ -1,5 +1,6 @@
 //! Initial conditions: `[ics]`, chosen by `ics.kind`.
 
+pub mod budget;
 pub mod cold_sphere;
 pub mod colliding_flows;
 pub mod evrard;
@@ -202,6 +203,49 @@ impl Params {
 
     /// Range and consistency checks; the self-gravity kinds also check the dimension and EOS.
     pub fn validate(
+        &self,
+        dim: usize,
+        boundary: &boundary::Params,
+        eos: &eos::Params,
+    ) -> Result<(), Invalid> {
+        self.validate_kind(dim, boundary, eos)?;
+        if let Some((n, key)) = self.estimated_particles(dim, boundary) {
+            budget::check_particles(n, key)?;
+        }
+        Ok(())
+    }
+
+    /// The number of particles these ICs make, estimated without making them, with the key
+    /// that sets it (`None` for a file, whose count the reader checks).
+    pub fn estimated_particles(
+        &self,
+        dim: usize,
+        boundary: &boundary::Params,
+    ) -> Option<(f64, &'static str)> {
+        let filled = |n: usize| budget::filled_box(n, dim, boundary);
+        Some(match self {
+            Params::ShockTube(p) => (p.estimated_particles(dim, boundary), "ics.particles_left"),
+            Params::Sedov(p) => (filled(p.resolution), "ics.resolution"),
+            Params::CollidingFlows(p) => (filled(p.resolution), "ics.resolution"),
+            Params::Lattice(p) => (filled(p.resolution), "ics.resolution"),
+            Params::JeansWave(p) => (filled(p.resolution), "ics.resolution"),
+            Params::Soundwave(p) => (filled(p.resolution), "ics.resolution"),
+            Params::Gresho(p) => (filled(p.resolution), "ics.resolution"),
+            Params::Khi(p) => (filled(p.resolution), "ics.resolution"),
+            Params::Square(p) => (filled(p.resolution), "ics.resolution"),
+            Params::Noh(p) => ((p.resolution as f64).powi(dim as i32), "ics.resolution"),
+            Params::Plummer(p) => (p.particles as f64, "ics.particles"),
+            Params::Evrard(p) => (p.particles as f64, "ics.particles"),
+            Params::Polytrope(p) => (p.particles as f64, "ics.particles"),
+            Params::ColdSphere(p) if p.resolution > 0 => {
+                ((p.resolution as f64).powi(dim as i32), "ics.resolution")
+            }
+            Params::ColdSphere(p) => (p.particles as f64, "ics.particles"),
+            Params::File(_) => return None,
+        })
+    }
+
+    fn validate_kind(
         &self,
         dim: usize,
         boundary: &boundary::Params,

@@ -43,9 +43,47 @@ impl Params {
                     self.interface, lo[0], hi[0]
                 )
             },
-        )
+        )?;
+        // Each state must be resolved: at least MIN_PER_SIDE particles along x.
+        let (n_left, n_right) = self.per_side(dim, lo[0], hi[0]);
+        check(n_left >= MIN_PER_SIDE, "ics.particles_left", || {
+            format!(
+                "the left state has {n_left} particles along x: at least {MIN_PER_SIDE} are \
+                 needed to resolve it"
+            )
+        })?;
+        check(n_right >= MIN_PER_SIDE as f64, "ics.right.density", || {
+            format!(
+                "the right state gets {n_right:.1} particles along x (spacing dx_left \
+                 (rho_left / rho_right)^(1/D)): at least {MIN_PER_SIDE} are needed to resolve \
+                 it; raise ics.particles_left or bring the densities closer"
+            )
+        })
+    }
+
+    /// Particles along x on the left (as given) and on the right (equal masses: the spacing
+    /// scales as (rho_left / rho_right)^(1/D)).
+    fn per_side(&self, dim: usize, lo: f64, hi: f64) -> (usize, f64) {
+        let dx_left = (self.interface - lo) / self.particles_left as f64;
+        let dx_right = dx_left * (self.left.density / self.right.density).powf(1.0 / dim as f64);
+        (self.particles_left, (hi - self.interface) / dx_right)
+    }
+
+    /// The particles of both states filling the box.
+    pub fn estimated_particles(&self, dim: usize, boundary: &boundary::Params) -> f64 {
+        let (Some(lo), Some(hi)) = (&boundary.box_min, &boundary.box_max) else {
+            return self.particles_left as f64;
+        };
+        let (n_left, n_right) = self.per_side(dim, lo[0], hi[0]);
+        let dx_left = (self.interface - lo[0]) / n_left as f64;
+        let dx_right = (hi[0] - self.interface) / n_right;
+        let across = |dx: f64| -> f64 { (1..dim).map(|k| (hi[k] - lo[k]) / dx).product() };
+        n_left as f64 * across(dx_left) + n_right * across(dx_right)
     }
 }
+
+/// Fewer particles than this along x cannot resolve a state of a shock tube.
+const MIN_PER_SIDE: usize = 10;
 
 pub fn generate<const D: usize>(
     p: &Params,
