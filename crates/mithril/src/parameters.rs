@@ -159,7 +159,13 @@ impl Parameters {
 
     /// The initial particles of `[ics]` (see `ics::generate`).
     pub fn initial_particles<const D: usize>(&self) -> crate::error::Result<Particles<D>> {
-        ics::generate::<D>(
+        Ok(self.initial_state::<D>()?.0)
+    }
+
+    /// The initial particles and the start time: `simulation.t_begin` if given, else the IC
+    /// file's `Time`, else 0. A start after `simulation.t_end` is an error.
+    pub fn initial_state<const D: usize>(&self) -> crate::error::Result<(Particles<D>, f64)> {
+        let (parts, file_time) = ics::generate::<D>(
             &self.ics,
             &self.glass,
             &self.boundary,
@@ -170,7 +176,20 @@ impl Parameters {
             } else {
                 ParticleKind::Gas
             },
-        )
+        )?;
+        let start = self.simulation.t_begin.or(file_time).unwrap_or(0.0);
+        if start > self.simulation.t_end {
+            return Err(crate::error::Error::Param(ParamError {
+                location: "parameters".into(),
+                key: "simulation.t_end".into(),
+                message: format!(
+                    "must not be before the start time {start} (the IC file's Time; \
+                     simulation.t_begin overrides it), got {}",
+                    self.simulation.t_end
+                ),
+            }));
+        }
+        Ok((parts, start))
     }
 
     /// The resolved parameters as TOML text (what `mithril check` prints and runs store).

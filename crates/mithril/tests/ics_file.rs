@@ -175,3 +175,61 @@ fn the_python_example_writes_a_loadable_ic_file() {
     assert!(parts.pos.iter().all(|x| x.norm() <= 1.0));
     assert!(parts.u.iter().all(|&u| u == 0.05));
 }
+
+/// The IC file's `Time` is the start time (snapshots at Time + k snapshot_dt), unless
+/// `simulation.t_begin` says otherwise; a t_end before the start is an error.
+#[test]
+fn the_file_time_starts_the_run() {
+    let _serial = serial();
+    let dir = std::env::temp_dir().join(format!("mithril-icsfile-time-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("at_half.hdf5");
+    let meta = SnapshotMeta {
+        dimension: 3,
+        box_max: [1.0; 3],
+        periodic: [true; 3],
+        time: 0.5,
+        ..SnapshotMeta::default()
+    };
+    write_snapshot(&path, &lattice(), &meta).unwrap();
+    let run = |sets: &[&str]| {
+        let out = dir.join("out");
+        let mut all: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        all.push(format!(
+            "output.dir={}",
+            toml::Value::String(out.display().to_string())
+        ));
+        all.push("output.overwrite=true".into());
+        let text = format!(
+            "[simulation]\ndimensions = 3\n[boundary]\nbox_min = [0.0, 0.0, 0.0]\n\
+             box_max = [1.0, 1.0, 1.0]\nx = \"periodic\"\ny = \"periodic\"\nz = \"periodic\"\n\
+             [ics]\nkind = \"file\"\npath = {}\n",
+            toml::Value::String(path.display().to_string())
+        );
+        let params = Parameters::from_toml_str(&text, "run.toml", &all).unwrap();
+        mithril::simulation::run(params, &mut mithril::simulation::Silent)
+    };
+    let times = |s: &mithril::simulation::RunSummary| -> Vec<f64> {
+        s.snapshots
+            .iter()
+            .map(|p| mithril::io::snapshot::read_snapshot::<3>(p).unwrap().1.time)
+            .collect()
+    };
+    let s = run(&["simulation.t_end=0.52", "output.snapshot_dt=0.01"]).unwrap();
+    let t = times(&s);
+    assert_eq!(t.len(), 3, "{t:?}");
+    assert_eq!(t[0], 0.5);
+    assert!((t[1] - 0.51).abs() < 1e-12 && t[2] == 0.52, "{t:?}");
+    let s = run(&[
+        "simulation.t_end=0.01",
+        "simulation.t_begin=0.0",
+        "output.snapshot_dt=0.01",
+    ])
+    .unwrap();
+    assert_eq!(times(&s), [0.0, 0.01]);
+    let err = run(&["simulation.t_end=0.2"]).unwrap_err().to_string();
+    assert!(
+        err.contains("simulation.t_end") && err.contains("start time 0.5"),
+        "{err}"
+    );
+}

@@ -355,6 +355,7 @@ pub fn require_periodic(
 /// `eos` for u from pressure, `eta` for the first guess of h; `expected` is the kind of
 /// particle the run moves, which a file must hold). Positions, velocities, masses, u
 /// and a first guess of h are set; density and the final h come from the first density pass.
+/// With them, the `Time` of an IC file (`None` for the other kinds).
 pub fn generate<const D: usize>(
     ics: &Params,
     glass: &glass::Params,
@@ -362,7 +363,7 @@ pub fn generate<const D: usize>(
     eos: &eos::Params,
     eta: f64,
     expected: ParticleKind,
-) -> crate::error::Result<Particles<D>> {
+) -> crate::error::Result<(Particles<D>, Option<f64>)> {
     let eos = eos.build();
     // Glass lattices: make (or read) the tile first, so its errors are values.
     let _glass = if ics.lattice() == Some(LatticeKind::Glass) {
@@ -370,14 +371,16 @@ pub fn generate<const D: usize>(
     } else {
         None
     };
+    let mut file_time = None;
     let parts = match ics {
         Params::ShockTube(p) => shock_tube::generate::<D>(p, boundary, &eos, eta)?,
         Params::Sedov(p) => sedov::generate::<D>(p, boundary, &eos, eta)?,
         Params::CollidingFlows(p) => colliding_flows::generate::<D>(p, boundary, &eos, eta)?,
         Params::Lattice(p) => uniform::generate::<D>(p, boundary, &eos, eta)?,
         Params::File(p) => {
-            let (mut parts, _meta) = file::load::<D>(p, boundary, expected)?;
+            let (mut parts, meta) = file::load::<D>(p, boundary, expected)?;
             guess_missing_h(&mut parts, eta);
+            file_time = Some(meta.time);
             parts
         }
         Params::Plummer(p) => plummer::generate::<D>(p, eta)?,
@@ -396,7 +399,7 @@ pub fn generate<const D: usize>(
             "the initial conditions contain no particles".into(),
         ));
     }
-    Ok(parts)
+    Ok((parts, file_time))
 }
 
 /// Particles read without smoothing lengths get the mean-spacing estimate

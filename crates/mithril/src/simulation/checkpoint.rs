@@ -182,6 +182,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         w.u64("dimension", D as u64)?;
         w.u64("particles", self.parts.len() as u64)?;
         w.f64("time", self.time)?;
+        w.f64("start_time", self.start_time)?;
         w.u64("step", self.step)?;
         w.u64("updates", self.updates)?;
         w.u64("relaxed", u64::from(self.relaxed))?;
@@ -239,6 +240,11 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             .map_err(io_err(format!("cannot continue {}", log_path.display())))?;
         let mut sim = Self::assemble(params, scheme, parts, boundary, out_dir, log);
         sim.time = ckpt.f64("time")?;
+        sim.start_time = if ckpt.has("start_time") {
+            ckpt.f64("start_time")?
+        } else {
+            0.0
+        };
         sim.step = ckpt.u64("step")?;
         sim.updates = ckpt.u64("updates")?;
         sim.relaxed = ckpt.u64("relaxed")? != 0;

@@ -103,6 +103,9 @@ pub struct Simulation<const D: usize, S: Hydrodynamics<D>> {
     pub scheme: S,
     pub tree: Tree<D>,
     pub time: f64,
+    /// Where the run began: `simulation.t_begin`, the IC file's time, or 0. Snapshots fall at
+    /// start_time + k `output.snapshot_dt`.
+    pub start_time: f64,
     pub step: u64,
     /// Particle-updates done (one = one particle's density and force evaluation).
     pub updates: u64,
@@ -320,15 +323,26 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
 
     /// Builds the initial state, prepares the output folder and evaluates the first forces.
     pub fn new(params: Validated<Parameters>, scheme: S) -> Result<Self> {
-        let parts = params.initial_particles::<D>()?;
-        Self::from_particles(params, scheme, parts)
+        let (parts, start) = params.initial_state::<D>()?;
+        Self::from_particles_at(params, scheme, parts, start)
     }
 
-    /// As `new`, from given particles.
+    /// As `new`, from given particles, starting at `simulation.t_begin` (or 0).
     pub fn from_particles(
         params: Validated<Parameters>,
         scheme: S,
+        parts: Particles<D>,
+    ) -> Result<Self> {
+        let start = params.simulation.t_begin.unwrap_or(0.0);
+        Self::from_particles_at(params, scheme, parts, start)
+    }
+
+    /// As `new`, from given particles at time `start`.
+    fn from_particles_at(
+        params: Validated<Parameters>,
+        scheme: S,
         mut parts: Particles<D>,
+        start: f64,
     ) -> Result<Self> {
         let boundary = params.boundary.build::<D>();
         for i in 0..parts.len() {
@@ -350,6 +364,8 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             out_dir.join("conserved.csv").display()
         )))?;
         let mut sim = Self::assemble(params, scheme, parts, boundary, out_dir, log);
+        sim.time = start;
+        sim.start_time = start;
         sim.rebuild_tree();
         sim.compute_forces()?;
         Ok(sim)
@@ -384,6 +400,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             scheme,
             tree: Tree::default(),
             time: 0.0,
+            start_time: 0.0,
             step: 0,
             updates: 0,
             out_dir,
@@ -803,7 +820,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             .iter_mut()
             .for_each(|d| *d = f64::NAN);
         self.parts.visc.div_v_dt.iter_mut().for_each(|d| *d = 0.0);
-        self.time = 0.0;
+        self.time = self.start_time;
         self.step = 0;
         self.relaxed = true;
         // Viscosity and the h prediction see the velocities: recompute at rest.
@@ -986,7 +1003,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     }
 
     fn next_snapshot_time(&self) -> f64 {
-        self.next_snapshot as f64 * self.params.output.snapshot_dt
+        self.start_time + self.next_snapshot as f64 * self.params.output.snapshot_dt
     }
 
     /// Writes the next numbered snapshot, and flushes `conserved.csv` with it (so the log on

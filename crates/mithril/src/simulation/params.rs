@@ -10,6 +10,9 @@ use crate::config::{Invalid, Section, check};
 pub struct SimulationParams {
     /// Number of spatial dimensions: 1, 2 or 3.
     pub dimensions: usize,
+    /// Start time of the run; when not given, the IC file's `Time` (`ics.kind = "file"`), else 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub t_begin: Option<f64>,
     /// End time of the run.
     pub t_end: f64,
     /// A run that needs more steps than this to reach t_end stops with an error naming the
@@ -21,6 +24,7 @@ impl Default for SimulationParams {
     fn default() -> Self {
         Self {
             dimensions: 3,
+            t_begin: None,
             t_end: 1.0,
             max_steps: 100_000_000,
         }
@@ -40,7 +44,19 @@ impl Section for SimulationParams {
             self.t_end >= 0.0 && self.t_end.is_finite(),
             "simulation.t_end",
             || format!("must be a non-negative time, got {}", self.t_end),
-        )
+        )?;
+        if let Some(t0) = self.t_begin {
+            check(t0.is_finite() && t0 >= 0.0, "simulation.t_begin", || {
+                format!("must be a non-negative time, got {t0}")
+            })?;
+            check(self.t_end >= t0, "simulation.t_end", || {
+                format!(
+                    "must not be before simulation.t_begin = {t0}, got {}",
+                    self.t_end
+                )
+            })?;
+        }
+        Ok(())
     }
 }
 
@@ -51,9 +67,9 @@ impl Section for SimulationParams {
 /// For `duration` the system is stepped with the global timestep and every velocity is damped
 /// after each step by exp(-dt / damping_time), i.e. a drag dv/dt = -v / damping_time integrated
 /// exactly over the step (operator split from the kick-drift-kick); u evolves as in the run.
-/// At the end velocities are zeroed, the forces recomputed, and time and step reset to 0: the
-/// relaxed state is the run's initial state (the t = 0 snapshot and the first `conserved.csv`
-/// row).
+/// At the end velocities are zeroed, the forces recomputed, and time and step reset to the
+/// start: the relaxed state is the run's initial state (the first snapshot and the first
+/// `conserved.csv` row).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(default, deny_unknown_fields)]
 pub struct RelaxationParams {
