@@ -165,6 +165,15 @@ impl Parameters {
     /// The initial particles and the start time: `simulation.t_begin` if given, else the IC
     /// file's `Time`, else 0. A start after `simulation.t_end` is an error.
     pub fn initial_state<const D: usize>(&self) -> crate::error::Result<(Particles<D>, f64)> {
+        if let Some((n, key)) = self.ics.estimated_particles(D, &self.boundary) {
+            ics::budget::check_particles(n, key).map_err(|inv| {
+                crate::error::Error::Param(ParamError {
+                    location: "parameters".into(),
+                    key: inv.key.to_string(),
+                    message: inv.message,
+                })
+            })?;
+        }
         let (parts, file_time) = ics::generate::<D>(
             &self.ics,
             &self.glass,

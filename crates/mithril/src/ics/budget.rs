@@ -41,8 +41,9 @@ fn human(bytes: f64) -> String {
     format!("{v:.1} {}", UNITS[u])
 }
 
-/// An error at `key` unless `n` particles fit in an index and in the available memory.
-pub fn check_particles(n: f64, key: &str) -> Result<(), Invalid> {
+/// An error at `key` unless `n` particles could be held by any machine (part of the
+/// parameter check, the same everywhere).
+pub fn check_count(n: f64, key: &str) -> Result<(), Invalid> {
     let bytes = n * BYTES_PER_PARTICLE;
     check(n.is_finite() && n < u32::MAX as f64 * 1024.0, key, || {
         format!(
@@ -50,7 +51,14 @@ pub fn check_particles(n: f64, key: &str) -> Result<(), Invalid> {
              than any machine can hold",
             human(bytes)
         )
-    })?;
+    })
+}
+
+/// An error at `key` unless `n` particles fit in the memory this machine has available
+/// (checked when a run starts, not by `mithril check`: a run is often prepared elsewhere).
+pub fn check_particles(n: f64, key: &str) -> Result<(), Invalid> {
+    check_count(n, key)?;
+    let bytes = n * BYTES_PER_PARTICLE;
     if let Some(avail) = available_bytes() {
         check(bytes <= avail, key, || {
             format!(
@@ -77,6 +85,11 @@ mod tests {
         assert!(e.message.contains("PiB"), "{}", e.message);
         let e = check_particles(f64::INFINITY, "ics.particles").unwrap_err();
         assert!(e.message.contains("more than any machine"), "{}", e.message);
+        // 1e12 particles (640 TiB) could exist somewhere, but not here: the parameter check
+        // passes, the start of the run does not.
+        check_count(1e12, "ics.particles").unwrap();
+        let e = check_particles(1e12, "ics.particles").unwrap_err();
+        assert!(e.message.contains("this machine has"), "{}", e.message);
     }
 
     #[test]

@@ -210,7 +210,7 @@ impl Params {
     ) -> Result<(), Invalid> {
         self.validate_kind(dim, boundary, eos)?;
         if let Some((n, key)) = self.estimated_particles(dim, boundary) {
-            budget::check_particles(n, key)?;
+            budget::check_count(n, key)?;
         }
         Ok(())
     }
