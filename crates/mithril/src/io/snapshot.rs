@@ -63,7 +63,6 @@ use hdf5_metno as hdf5;
 
 use crate::kernel::KernelKind;
 use crate::math::Vector;
-use crate::module::Attribute as ModuleAttribute;
 use crate::particles::field::{Column, ColumnMut, FieldSet};
 use crate::particles::field::{FieldSpec, Units};
 use crate::particles::{ParticleKind, Particles};
@@ -105,7 +104,14 @@ pub struct SnapshotMeta {
     pub h_is_support_radius: bool,
     /// Each driver module's attributes (`Modules/<name>`; `PhysicsModule::snapshot_attributes`).
     /// Not read back: they describe the run, and the parameters reproduce them.
-    pub modules: Vec<(String, Vec<(&'static str, ModuleAttribute)>)>,
+    pub modules: Vec<(String, Vec<(&'static str, AttributeValue)>)>,
+}
+
+/// The value of an attribute a driver module records in its `Modules/<name>` group.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AttributeValue {
+    Real(f64),
+    Text(String),
 }
 
 /// A snapshot could not be written or read. Every message names the file.
@@ -306,8 +312,8 @@ fn write_file<const D: usize>(
                     .ctx(path, || format!("creating group Modules/{name}"))?;
                 for (key, value) in attrs {
                     match value {
-                        ModuleAttribute::Real(x) => scalar_attr(&group, path, key, *x)?,
-                        ModuleAttribute::Text(t) => string_attr(&group, path, key, t)?,
+                        AttributeValue::Real(x) => scalar_attr(&group, path, key, *x)?,
+                        AttributeValue::Text(t) => string_attr(&group, path, key, t)?,
                     }
                 }
             }

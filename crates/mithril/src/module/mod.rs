@@ -73,11 +73,7 @@ pub struct ConservedTerms {
 }
 
 /// A value a module records in a snapshot.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Attribute {
-    Real(f64),
-    Text(String),
-}
+pub use crate::io::snapshot::AttributeValue as Attribute;
 
 /// Optional physics plugged into the driver (see the module doc for when each hook runs).
 pub trait PhysicsModule<const D: usize>: Send + Sync {
