@@ -184,6 +184,7 @@ pub fn density_loop<K: Kernel, const D: usize>(
                         .filter(|&s| is_active(s))
                         .map(|s| support[s])
                         .fold(0.0, f64::max);
+                let mut retries = 0;
                 'retry: loop {
                     gather_density(
                         tree, lo, hi, radius, parts, &support, weights, boundary, cands,
@@ -227,9 +228,26 @@ pub fn density_loop<K: Kernel, const D: usize>(
                                 }
                                 chunk[k] = sums;
                             }
-                            Ok(None) => {
+                            Ok(None) if retries < MAX_GATHER_RETRIES => {
                                 radius *= 1.5;
+                                retries += 1;
                                 continue 'retry;
+                            }
+                            Ok(None) => {
+                                return Some(Error::Physics {
+                                    message: format!(
+                                        "smoothing length kept growing: no h up to {:.3e} \
+                                         (1.5^{MAX_GATHER_RETRIES} times the first gather \
+                                         radius) holds enough neighbours, so the particle is \
+                                         isolated (far from all others, or alone in an open \
+                                         box)",
+                                        radius / K::SUPPORT
+                                    ),
+                                    id: parts.id[s],
+                                    step,
+                                    time,
+                                    snapshot: String::new(),
+                                });
                             }
                             Err(msg) => {
                                 return Some(Error::Physics {
@@ -304,6 +322,9 @@ fn gather_density<const D: usize>(
         },
     );
 }
+
+/// How often a leaf's gather radius grows by 1.5 before its particle counts as isolated.
+const MAX_GATHER_RETRIES: u32 = 50;
 
 /// Newton-Raphson for h_i over the candidates; `Ok(None)` if h outgrew the gathered radius.
 /// With `WRAP`, separations take the minimum image; without, the candidates are already the
@@ -422,10 +443,54 @@ fn solve_h<K: Kernel, const D: usize, const WRAP: bool>(
         }
         h = h_new;
     }
-    Err(format!(
-        "smoothing length did not converge in {} iterations (h = {h:.6e})",
-        settings.max_iterations
+    Err(unconverged_h_message(
+        settings.max_iterations,
+        h,
+        (lo, hi),
+        local,
     ))
+}
+
+/// Why an h-rho solve failed, with what the candidates (r, ...) say about the likely cause:
+/// particles on top of each other (the density at r = 0 then outgrows the target
+/// m eta^D / h^D as h shrinks, so no h solves h = eta (m/rho)^(1/D)), or a box smaller than the
+/// particle distribution, or too few `hydro.h_max_iterations`.
+fn unconverged_h_message(
+    iterations: u32,
+    h: f64,
+    (lo, hi): (f64, f64),
+    local: &[(f64, f64, f64, f64)],
+) -> String {
+    // The particle itself is one candidate at r = 0.
+    let on_top = local
+        .iter()
+        .filter(|c| c.0 == 0.0)
+        .count()
+        .saturating_sub(1);
+    let nearest = local
+        .iter()
+        .map(|c| c.0)
+        .filter(|&r| r > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let mut text = format!(
+        "smoothing length did not converge in {iterations} iterations (h = {h:.6e}, bracket \
+         [{lo:.6e}, {hi:.6e}], {} candidates within the gathered radius, nearest other at \
+         r = {nearest:.6e}); ",
+        local.len()
+    );
+    if on_top > 0 {
+        text += &format!(
+            "{on_top} other particle(s) sit at exactly this particle's position: particles on \
+             top of each other have no smoothing length that satisfies h = eta (m/rho)^(1/D) \
+             (check the initial conditions for duplicated positions)"
+        );
+    } else {
+        text += "likely causes: particles on top of each other or nearly so (the nearest \
+                 separation is far below h), a box smaller than the particle distribution \
+                 (particles outside the box or wrapped onto one another), or too few \
+                 hydro.h_max_iterations";
+    }
+    text
 }
 /// The velocity-gradient sums of particle `s` at its converged h over the candidates (whose
 /// `r2` still holds the squared distances from `s`):
