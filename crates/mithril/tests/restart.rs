@@ -73,6 +73,19 @@ fn assert_restart_is_exact<const D: usize>(name: &str, text: &str, sets: &[&str]
         "{name}: conserved.csv lengths differ"
     );
     assert!(log_whole == log_cut, "{name}: conserved.csv differs");
+    // timings.csv: the same rows (step, steps, time, updates), the wall times aside.
+    let rows = |dir: &Path| -> Vec<String> {
+        std::fs::read_to_string(dir.join("timings.csv"))
+            .unwrap()
+            .lines()
+            .map(|l| l.split(',').take(4).collect::<Vec<_>>().join(","))
+            .collect()
+    };
+    assert_eq!(
+        rows(&whole_dir),
+        rows(&cut_dir),
+        "{name}: timings.csv rows differ"
+    );
 
     assert_eq!(whole.snapshots.len(), rest.snapshots.len());
     for (a, b) in whole.snapshots.iter().zip(&rest.snapshots) {

@@ -5,6 +5,7 @@ pub mod conserved;
 pub mod output_dir;
 pub mod provenance;
 pub mod snapshot;
+pub mod timings;
 
 use serde::{Deserialize, Serialize};
 
@@ -20,6 +21,9 @@ pub struct OutputParams {
     pub snapshot_dt: f64,
     /// Append a `conserved.csv` row every this many steps.
     pub conserved_every: u64,
+    /// Append a `timings.csv` row (wall time per phase, `io::timings`) every this many steps;
+    /// 0 writes no `timings.csv`.
+    pub timings_every: u64,
     /// Write a checkpoint every this many minutes of wall-clock time (0: never by the clock).
     pub checkpoint_interval: f64,
     /// Also write a checkpoint each time the simulated time passes a multiple of this.
@@ -35,6 +39,7 @@ impl Default for OutputParams {
             dir: "out".into(),
             snapshot_dt: 0.1,
             conserved_every: 1,
+            timings_every: 1,
             checkpoint_interval: 60.0,
             checkpoint_dt: None,
             overwrite: false,

@@ -22,6 +22,7 @@ use crate::hydro::Hydrodynamics;
 use crate::io::checkpoint::{Checkpoint, CheckpointWriter};
 use crate::io::conserved::{Conserved, ConservedLog};
 use crate::io::snapshot::snapshot_path;
+use crate::io::timings::{Phase, TimingsLog};
 use crate::math::Vector;
 use crate::parameters::Parameters;
 use crate::particles::FieldSet;
@@ -171,10 +172,15 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     /// Writes `checkpoint_NNNN.ckpt` into the output folder (and flushes `conserved.csv`
     /// first), keeping the two newest checkpoints.
     pub fn write_checkpoint(&mut self) -> Result<PathBuf> {
+        let clock = Instant::now();
         let log_len = self
             .log
             .flushed_len()
             .map_err(io_err("cannot write conserved.csv".into()))?;
+        let timings_len = self
+            .timings
+            .flushed_len()
+            .map_err(io_err("cannot write timings.csv".into()))?;
         let k = self.checkpoints.written;
         let path = checkpoint_path(&self.out_dir, k);
         let mut w = CheckpointWriter::create(&path)?;
@@ -193,6 +199,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             self.last_snapshot_step.unwrap_or(NO_STEP),
         )?;
         w.u64("conserved_len", log_len)?;
+        w.u64("timings_len", timings_len)?;
         w.u64("checkpoints_written", k + 1)?;
         w.u64("next_checkpoint_by_time", self.checkpoints.next_by_time)?;
         if let Some(c) = &self.checkpoints.initial {
@@ -216,6 +223,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             // Best effort: an old checkpoint left behind costs disk, not correctness.
             let _ = std::fs::remove_file(checkpoint_path(&self.out_dir, k - 2));
         }
+        self.timings.add(Phase::Io, clock);
         Ok(path)
     }
 
@@ -238,7 +246,18 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         let log_path = out_dir.join("conserved.csv");
         let log = ConservedLog::resume(&log_path, ckpt.u64("conserved_len")?)
             .map_err(io_err(format!("cannot continue {}", log_path.display())))?;
+        let timings_path = out_dir.join("timings.csv");
+        let timings_len = if ckpt.has("timings_len") {
+            ckpt.u64("timings_len")?
+        } else {
+            0
+        };
+        let timings =
+            TimingsLog::resume(&timings_path, timings_len, params.output.timings_every).map_err(
+                io_err(format!("cannot continue {}", timings_path.display())),
+            )?;
         let mut sim = Self::assemble(params, scheme, parts, boundary, out_dir, log);
+        sim.timings = timings;
         sim.time = ckpt.f64("time")?;
         sim.start_time = if ckpt.has("start_time") {
             ckpt.f64("start_time")?

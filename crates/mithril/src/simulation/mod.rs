@@ -16,6 +16,7 @@ pub struct RelaxSummary {
 }
 
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use crate::boundary::Boundary;
 use crate::config::Validated;
@@ -28,6 +29,7 @@ use crate::hydro::pressure_entropy_sph::PressureEntropySph;
 use crate::hydro::{DensitySums, Hydrodynamics, SchemeKind};
 use crate::io::conserved::{Conserved, ConservedLog};
 use crate::io::snapshot::{SnapshotMeta, snapshot_path, write_snapshot};
+use crate::io::timings::{Phase, TimingsLog};
 use crate::kernel::{Kernel, KernelKind, M4, Quintic, WendlandC2, WendlandC4, WendlandC6};
 use crate::math::Vector;
 use crate::module::{ForceContext, PhysicsModule};
@@ -117,6 +119,8 @@ pub struct Simulation<const D: usize, S: Hydrodynamics<D>> {
     /// Step at which the last snapshot was written (the final one is not written twice).
     last_snapshot_step: Option<u64>,
     log: ConservedLog,
+    /// `timings.csv`: wall time per phase.
+    timings: TimingsLog,
     density_sums: Vec<DensitySums<D>>,
     /// The scheme's per-particle density weights (`Hydrodynamics::density_weight`), reused.
     density_weights: Vec<f64>,
@@ -363,7 +367,11 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             "cannot create {}",
             out_dir.join("conserved.csv").display()
         )))?;
+        let timings_path = out_dir.join("timings.csv");
+        let timings = TimingsLog::create(&timings_path, params.output.timings_every)
+            .map_err(io_err(format!("cannot create {}", timings_path.display())))?;
         let mut sim = Self::assemble(params, scheme, parts, boundary, out_dir, log);
+        sim.timings = timings;
         sim.time = start;
         sim.start_time = start;
         sim.rebuild_tree();
@@ -408,6 +416,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             next_snapshot: 0,
             last_snapshot_step: None,
             log,
+            timings: TimingsLog::disabled(),
             density_sums: Vec::new(),
             density_weights: Vec::new(),
             force_acc: Vec::new(),
@@ -444,6 +453,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
 
     /// Builds the tree and re-orders the particles so its leaves are contiguous.
     pub fn rebuild_tree(&mut self) {
+        let clock = Instant::now();
         let (tree, perm) = tree::build(
             self.params.tree.kind,
             &self.parts.pos,
@@ -459,6 +469,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         self.tree = tree;
         let support = self.supports();
         self.tree.restock(&self.parts.pos, &support);
+        self.timings.add(Phase::Tree, clock);
     }
 
     /// Density (h-rho solve), hydro forces and self-gravity for every particle at the current
@@ -483,16 +494,22 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             }
         }
         if !self.modules.is_empty() {
+            let clock = Instant::now();
             let support = self.supports();
             self.tree.restock(&self.parts.pos, &support);
+            self.timings.add(Phase::Tree, clock);
         }
-        for m in &mut self.modules {
-            m.forces(ForceContext {
-                tree: &self.tree,
-                parts: &mut self.parts,
-                boundary: &self.boundary,
-                active,
-            })?;
+        if !self.modules.is_empty() {
+            let clock = Instant::now();
+            for m in &mut self.modules {
+                m.forces(ForceContext {
+                    tree: &self.tree,
+                    parts: &mut self.parts,
+                    boundary: &self.boundary,
+                    active,
+                })?;
+            }
+            self.timings.add(Phase::Gravity, clock);
         }
         self.updates +=
             active.map_or(self.parts.len(), |m| m.iter().filter(|&&a| a).count()) as u64;
@@ -501,8 +518,11 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
 
     fn compute_hydro(&mut self, active: Option<&[bool]>) -> Result<()> {
         let is_active = |i: usize| active.is_none_or(|m| m[i]);
+        let clock = Instant::now();
         let support = self.supports();
         self.tree.restock(&self.parts.pos, &support);
+        self.timings.add(Phase::Tree, clock);
+        let clock = Instant::now();
         let settings = self.density_settings();
         let mut sums = std::mem::take(&mut self.density_sums);
         let module_sum = self.modules.iter().find_map(|m| m.density_sum());
@@ -541,8 +561,12 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             }
         }
         self.density_sums = sums;
+        self.timings.add(Phase::Density, clock);
+        let clock = Instant::now();
         let support = self.supports();
         self.tree.restock(&self.parts.pos, &support);
+        self.timings.add(Phase::Tree, clock);
+        let clock = Instant::now();
         let mut acc = std::mem::take(&mut self.force_acc);
         force_loop(
             &self.scheme,
@@ -558,6 +582,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             }
         }
         self.force_acc = acc;
+        self.timings.add(Phase::Force, clock);
         Ok(())
     }
 
@@ -883,6 +908,10 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                 self.write_due_snapshot()?;
                 let c = self.conserved();
                 self.checkpoints.initial = Some(c);
+                // The set-up row: first forces, relaxation, first snapshot.
+                self.timings
+                    .write_row(self.step, self.time)
+                    .map_err(io_err("cannot write timings.csv".into()))?;
                 // A first checkpoint at the start, so that `--restart` works for a run killed
                 // before its first regular one (a resubmitted batch job needs no special case).
                 let out = &self.params.output;
@@ -895,6 +924,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         let max_steps = self.params.simulation.max_steps;
         let block = self.params.time.block_levels > 1;
         while self.time < t_end {
+            let updates_before = self.updates;
             if max_steps > 0 && self.step >= max_steps {
                 return Err(self.runaway(format!(
                     "simulation.max_steps = {max_steps} steps taken at t = {:.6e} before \
@@ -930,6 +960,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                 {
                     self.write_due_snapshot()?;
                 }
+                self.timings_step_done(updates_before)?;
                 if let Some(path) = self.checkpoint_if_due(monitor)? {
                     return Ok(self.summary(initial, Some(path)));
                 }
@@ -955,6 +986,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             if !landing_on_end && !snap_is_end && self.time >= next_snap * (1.0 - 1e-12) {
                 self.write_due_snapshot()?;
             }
+            self.timings_step_done(updates_before)?;
             if let Some(path) = self.checkpoint_if_due(monitor)? {
                 return Ok(self.summary(initial, Some(path)));
             }
@@ -966,6 +998,10 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         self.log
             .flush()
             .map_err(io_err("cannot write conserved.csv".into()))?;
+        self.timings
+            .write_row(self.step, self.time)
+            .and_then(|()| self.timings.flush())
+            .map_err(io_err("cannot write timings.csv".into()))?;
         for m in &self.modules {
             let report = m.report();
             if !report.is_empty() {
@@ -974,6 +1010,13 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         }
         monitor.finish();
         Ok(self.summary(initial, None))
+    }
+
+    /// The `timings.csv` bookkeeping at the end of a step that began with `updates_before`.
+    fn timings_step_done(&mut self, updates_before: u64) -> Result<()> {
+        self.timings
+            .step_done(self.step, self.time, self.updates - updates_before)
+            .map_err(io_err("cannot write timings.csv".into()))
     }
 
     fn summary(&self, initial: Conserved, stopped_at: Option<PathBuf>) -> RunSummary {
@@ -988,10 +1031,14 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     }
 
     fn log_row(&mut self, dt: f64) -> Result<()> {
+        let clock = Instant::now();
         let c = self.conserved();
-        self.log
+        let res = self
+            .log
             .row(self.time, self.step, dt, &c)
-            .map_err(io_err("cannot write conserved.csv".into()))
+            .map_err(io_err("cannot write conserved.csv".into()));
+        self.timings.add(Phase::Io, clock);
+        res
     }
 
     fn write_due_snapshot(&mut self) -> Result<()> {
@@ -1009,13 +1056,19 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     /// Writes the next numbered snapshot, and flushes `conserved.csv` with it (so the log on
     /// disk always reaches at least the newest snapshot).
     fn write_snapshot_now(&mut self) -> Result<()> {
+        let clock = Instant::now();
         let path = snapshot_path(&self.out_dir, self.snapshots.len());
         self.write_snapshot_to(&path)?;
         self.snapshots.push(path);
         self.last_snapshot_step = Some(self.step);
         self.log
             .flush()
-            .map_err(io_err("cannot write conserved.csv".into()))
+            .map_err(io_err("cannot write conserved.csv".into()))?;
+        self.timings
+            .flush()
+            .map_err(io_err("cannot write timings.csv".into()))?;
+        self.timings.add(Phase::Io, clock);
+        Ok(())
     }
 
     /// Writes the current state to `path` (atomically).
