@@ -385,6 +385,8 @@ fn execute(cli: Cli) -> Result<ExitCode> {
         Command::Check { params, set } => {
             let p = Parameters::load(&params, &set)?;
             print!("{}", p.to_toml_string());
+            // A TOML comment, so that the output stays a parameter file.
+            println!("\n# {}", p.snapshot_plan());
         }
     }
     Ok(ExitCode::SUCCESS)

@@ -106,3 +106,21 @@ fn batch_runs_log_progress_lines_and_a_final_rate() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn check_prints_the_resolved_parameters_and_the_snapshot_size() {
+    let out = Command::new(env!("CARGO_BIN_EXE_mithril"))
+        .arg("check")
+        .arg(sod())
+        .args(["--set", r#"output.precision="single""#])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    // Sod: 450 particles, t = 0 to 0.2 every 0.05; 17 datasets, Coordinates double (24 bytes),
+    // ParticleIDs 8, 13 reals of 4 and 2 vectors of 12.
+    let expected = "# snapshots: 17 datasets, 108 bytes per particle in single precision \
+                    (Coordinates double); 450 particles: 0.049 MB per snapshot, 5 snapshots";
+    assert!(text.contains(expected), "{text}");
+    assert!(text.contains("precision = \"single\""), "{text}");
+}

@@ -202,6 +202,41 @@ impl Parameters {
     }
 
     /// The resolved parameters as TOML text (what `mithril check` prints and runs store).
+    /// What the run's snapshots will take: datasets, bytes per particle (uncompressed), the
+    /// particle count where the ICs fix it, and the number of snapshots from the start
+    /// (`simulation.t_begin`, else 0) to `t_end`. `mithril check` prints it.
+    pub fn snapshot_plan(&self) -> SnapshotPlan {
+        use crate::io::snapshot::datasets;
+        use crate::particles::ParticleKind;
+        let kind = if self.hydro.scheme == crate::hydro::SchemeKind::None {
+            ParticleKind::Body
+        } else {
+            ParticleKind::Gas
+        };
+        let layout = self.output.layout();
+        let sets = datasets::<3>(kind, &layout);
+        let start = self.simulation.t_begin.unwrap_or(0.0);
+        let t_end = self.simulation.t_end;
+        let out = &self.output;
+        let regular = match &out.times {
+            Some(times) => times
+                .iter()
+                .filter(|&&t| t >= start && t < t_end * (1.0 - 1e-9))
+                .count(),
+            None => ((t_end - start) / out.snapshot_dt * (1.0 - 1e-9)).floor() as usize + 1,
+        };
+        SnapshotPlan {
+            datasets: sets.len(),
+            bytes_per_particle: sets.iter().map(|d| d.bytes).sum(),
+            particles: self
+                .ics
+                .estimated_particles(self.simulation.dimensions, &self.boundary)
+                .map(|(n, _)| n),
+            snapshots: regular + 1,
+            layout,
+        }
+    }
+
     pub fn to_toml_string(&self) -> String {
         toml::to_string(self).expect("parameters always serialise to TOML")
     }
@@ -325,5 +360,49 @@ mod tests {
             err.contains("units.length_cm") && err.contains("custom"),
             "{err}"
         );
+    }
+}
+
+/// The output a parameter set implies (`Parameters::snapshot_plan`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SnapshotPlan {
+    pub datasets: usize,
+    /// Uncompressed bytes per particle of one snapshot's particle datasets.
+    pub bytes_per_particle: usize,
+    /// Particle count, where the ICs fix it (not for an IC file).
+    pub particles: Option<f64>,
+    /// Snapshots from the start to t_end, the final one included.
+    pub snapshots: usize,
+    pub layout: crate::io::snapshot::Layout,
+}
+
+impl std::fmt::Display for SnapshotPlan {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        use crate::io::snapshot::Precision;
+        let precision = match self.layout.precision {
+            Precision::Double => "double precision",
+            Precision::Single => "single precision (Coordinates double)",
+        };
+        write!(
+            f,
+            "snapshots: {} datasets, {} bytes per particle in {precision}",
+            self.datasets, self.bytes_per_particle
+        )?;
+        if self.layout.compression > 0 {
+            write!(f, " before gzip level {}", self.layout.compression)?;
+        }
+        if let Some(n) = self.particles {
+            let bytes = n * self.bytes_per_particle as f64;
+            write!(
+                f,
+                "; {n:.0} particles: {:.3} MB per snapshot, {} snapshots, {:.3} MB in all",
+                bytes / 1e6,
+                self.snapshots,
+                bytes * self.snapshots as f64 / 1e6
+            )?;
+        } else {
+            write!(f, "; {} snapshots", self.snapshots)?;
+        }
+        Ok(())
     }
 }

@@ -50,6 +50,10 @@
 //! 1D and 2D runs padded), periodicity, units and kernel from the file. yt's plain GADGET
 //! frontend reads the file too, with the domain `[0, BoxSize]^3` and GADGET's default units.
 //!
+//! `output.fields`, `output.precision` and `output.compression` ([`Layout`]) choose which
+//! particle datasets a run's snapshots hold, at double or single precision (`Coordinates`
+//! always double), contiguous or chunked with shuffle + gzip.
+//!
 //! Writing is atomic: the file is written as `<path>.tmp` in the same directory, closed, synced
 //! and renamed over `path`, so a run killed mid-write leaves at most a stale `.tmp`, never a
 //! truncated snapshot.
@@ -105,6 +109,94 @@ pub struct SnapshotMeta {
     /// Each driver module's attributes (`Modules/<name>`; `PhysicsModule::snapshot_attributes`).
     /// Not read back: they describe the run, and the parameters reproduce them.
     pub modules: Vec<(String, Vec<(&'static str, AttributeValue)>)>,
+    /// Which datasets, at what precision, compressed or not (the default: all, double,
+    /// uncompressed). Not read back.
+    pub layout: Layout,
+}
+
+/// How the particle datasets are written: `output.fields`, `output.precision` and
+/// `output.compression`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Layout {
+    /// The datasets to write (`None`: every one the registry declares); [`ALWAYS_WRITTEN`] are
+    /// written in any case.
+    pub fields: Option<Vec<String>>,
+    pub precision: Precision,
+    /// gzip level 1 to 9, with the shuffle filter, in chunks of [`CHUNK_ROWS`] particles; 0
+    /// writes contiguous, uncompressed datasets.
+    pub compression: u8,
+}
+
+/// The floating-point precision of the particle datasets.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Precision {
+    #[default]
+    Double,
+    /// Every floating-point dataset in single precision except `Coordinates`, which stays
+    /// double (positions need it in large boxes; SWIFT does the same).
+    Single,
+}
+
+/// What a GADGET reader needs to place particles: written whatever `output.fields` says.
+pub const ALWAYS_WRITTEN: [&str; 3] = ["Coordinates", "Masses", "ParticleIDs"];
+
+/// Particles per chunk of a compressed dataset (512 KiB of doubles).
+pub const CHUNK_ROWS: usize = 65536;
+
+impl Layout {
+    fn writes(&self, name: &str) -> bool {
+        ALWAYS_WRITTEN.contains(&name)
+            || self
+                .fields
+                .as_ref()
+                .is_none_or(|f| f.iter().any(|n| n == name))
+    }
+
+    /// Whether the floating-point dataset `name` is written in single precision.
+    fn single(&self, name: &str) -> bool {
+        self.precision == Precision::Single && name != "Coordinates"
+    }
+}
+
+/// A particle dataset a snapshot can hold: its name and its bytes per particle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DatasetSize {
+    pub name: &'static str,
+    pub bytes: usize,
+}
+
+/// The particle datasets a snapshot of `kind` particles written with `layout` holds in `D`
+/// dimensions, with their uncompressed bytes per particle (`mithril check` prints the sum).
+/// `KernelSmoothingLength`, written beside `SmoothingLength` for kernels whose support is not a
+/// power of two, is not counted.
+pub fn datasets<const D: usize>(kind: ParticleKind, layout: &Layout) -> Vec<DatasetSize> {
+    let mut out = Vec::new();
+    Particles::<D>::default().columns(&mut |spec, column| {
+        let Some(name) = spec.snapshot else {
+            return;
+        };
+        if (kind == ParticleKind::Body && spec.gas_only) || !layout.writes(name) {
+            return;
+        }
+        let real = if layout.single(name) { 4 } else { 8 };
+        let bytes = match column {
+            Column::F64(_) => real,
+            Column::U64(_) => 8,
+            Column::U8(_) | Column::Bool(_) => 1,
+            Column::Vector(_) => 3 * real,
+        };
+        out.push(DatasetSize { name, bytes });
+    });
+    out
+}
+
+/// The names of every particle dataset the registry declares (for checking `output.fields`).
+pub fn dataset_names() -> Vec<&'static str> {
+    datasets::<3>(ParticleKind::Gas, &Layout::default())
+        .into_iter()
+        .map(|d| d.name)
+        .collect()
 }
 
 /// The value of an attribute a driver module records in its `Modules/<name>` group.
@@ -374,7 +466,8 @@ fn write_header(
     ] {
         scalar_attr(header, path, flag, 0_i32)?;
     }
-    scalar_attr(header, path, "Flag_DoublePrecision", 1_i32)?;
+    let double = meta.layout.precision == Precision::Double;
+    scalar_attr(header, path, "Flag_DoublePrecision", i32::from(double))?;
     scalar_attr(header, path, "Dimension", meta.dimension as i32)?;
     scalar_attr(header, path, "Step", meta.step)?;
     array_attr(header, path, "BoxMin", &meta.box_min)?;
@@ -399,21 +492,30 @@ fn write_fields<const D: usize>(
         let Some(name) = spec.snapshot else {
             return;
         };
-        if result.is_err() || (meta.kind == ParticleKind::Body && spec.gas_only) {
+        let layout = &meta.layout;
+        if result.is_err()
+            || (meta.kind == ParticleKind::Body && spec.gas_only)
+            || !layout.writes(name)
+        {
             return;
         }
+        let out = Out {
+            group,
+            path,
+            layout,
+        };
         result = match column {
             Column::F64(v) if name == SMOOTHING_LENGTH => {
-                write_smoothing_length(group, path, spec, v, meta)
+                write_smoothing_length(&out, spec, v, meta)
             }
-            Column::F64(v) => scalar_dataset(group, path, name, v),
-            Column::U64(v) => scalar_dataset(group, path, name, v),
-            Column::U8(v) => scalar_dataset(group, path, name, v),
+            Column::F64(v) => out.reals(name, v),
+            Column::U64(v) => out.scalars(name, v),
+            Column::U8(v) => out.scalars(name, v),
             Column::Bool(v) => {
                 let bytes: Vec<u8> = v.iter().map(|&b| u8::from(b)).collect();
-                scalar_dataset(group, path, name, &bytes)
+                out.scalars(name, &bytes)
             }
-            Column::Vector(v) => vector_dataset(group, path, name, v),
+            Column::Vector(v) => out.vectors(name, v),
         }
         .and_then(|ds| unit_attrs(&ds, path, spec, meta));
     });
@@ -425,15 +527,15 @@ const SMOOTHING_LENGTH: &str = "SmoothingLength";
 const KERNEL_SMOOTHING_LENGTH: &str = "KernelSmoothingLength";
 
 fn write_smoothing_length(
-    group: &Group,
-    path: &Path,
+    out: &Out,
     spec: &FieldSpec,
     h: &[f64],
     meta: &SnapshotMeta,
 ) -> Result<hdf5::Dataset, SnapshotError> {
+    let path = out.path;
     let support = meta.kernel.support();
     let radius: Vec<f64> = h.iter().map(|h| support * h).collect();
-    let ds = scalar_dataset(group, path, SMOOTHING_LENGTH, &radius)?;
+    let ds = out.reals(SMOOTHING_LENGTH, &radius)?;
     let name = kernel_name(meta.kernel);
     string_attr(&ds, path, "Kernel", name)?;
     scalar_attr(&ds, path, "KernelSupportFactor", support)?;
@@ -446,8 +548,10 @@ fn write_smoothing_length(
              GADGET convention); h = SmoothingLength / KernelSupportFactor"
         ),
     )?;
-    if radius.iter().zip(h).any(|(r, h)| r / support != *h) {
-        let exact = scalar_dataset(group, path, KERNEL_SMOOTHING_LENGTH, h)?;
+    // In single precision there is no exactness to keep.
+    let double = !out.layout.single(SMOOTHING_LENGTH);
+    if double && radius.iter().zip(h).any(|(r, h)| r / support != *h) {
+        let exact = out.reals(KERNEL_SMOOTHING_LENGTH, h)?;
         unit_attrs(&exact, path, spec, meta)?;
         string_attr(&exact, path, "Kernel", name)?;
     }
@@ -589,39 +693,71 @@ fn cgs_expression(l: i32, m: i32, t: i32) -> String {
     }
 }
 
-/// An N×3 dataset of doubles, zero-padded below 3D.
-fn vector_dataset<const D: usize>(
-    group: &Group,
-    path: &Path,
-    name: &str,
-    data: &[Vector<D>],
-) -> Result<hdf5::Dataset, SnapshotError> {
-    let flat: Vec<f64> = data.iter().flat_map(|v| v.to_3d()).collect();
-    let what = || format!("writing dataset {}/{name}", group.name());
-    let ds = group
-        .new_dataset::<f64>()
-        .shape((data.len(), 3))
-        .create(name)
-        .ctx(path, what)?;
-    ds.as_writer().write_raw(flat.as_slice()).ctx(path, what)?;
-    Ok(ds)
+/// Where particle datasets go, and how they are written.
+struct Out<'a> {
+    group: &'a Group,
+    path: &'a Path,
+    layout: &'a Layout,
 }
 
-/// A one-dimensional dataset of N values.
-fn scalar_dataset<T: H5Type>(
-    group: &Group,
-    path: &Path,
-    name: &str,
-    data: &[T],
-) -> Result<hdf5::Dataset, SnapshotError> {
-    let what = || format!("writing dataset {}/{name}", group.name());
-    let ds = group
-        .new_dataset::<T>()
-        .shape(data.len())
-        .create(name)
-        .ctx(path, what)?;
-    ds.as_writer().write_raw(data).ctx(path, what)?;
-    Ok(ds)
+impl Out<'_> {
+    /// An N-vector of reals at the layout's precision for `name`.
+    fn reals(&self, name: &str, data: &[f64]) -> Result<hdf5::Dataset, SnapshotError> {
+        if self.layout.single(name) {
+            let single: Vec<f32> = data.iter().map(|&x| x as f32).collect();
+            self.dataset(name, &single, &[data.len()])
+        } else {
+            self.dataset(name, data, &[data.len()])
+        }
+    }
+
+    /// An N-vector of integers.
+    fn scalars<T: H5Type>(&self, name: &str, data: &[T]) -> Result<hdf5::Dataset, SnapshotError> {
+        self.dataset(name, data, &[data.len()])
+    }
+
+    /// An N×3 dataset, zero-padded below 3D, at the layout's precision for `name`.
+    fn vectors<const D: usize>(
+        &self,
+        name: &str,
+        data: &[Vector<D>],
+    ) -> Result<hdf5::Dataset, SnapshotError> {
+        let shape = [data.len(), 3];
+        if self.layout.single(name) {
+            let flat: Vec<f32> = data
+                .iter()
+                .flat_map(|v| v.to_3d().map(|x| x as f32))
+                .collect();
+            self.dataset(name, &flat, &shape)
+        } else {
+            let flat: Vec<f64> = data.iter().flat_map(|v| v.to_3d()).collect();
+            self.dataset(name, &flat, &shape)
+        }
+    }
+
+    /// `data` (row-major) as a dataset of `shape`: chunked, shuffled and deflated with the
+    /// layout's compression, contiguous without.
+    fn dataset<T: H5Type>(
+        &self,
+        name: &str,
+        data: &[T],
+        shape: &[usize],
+    ) -> Result<hdf5::Dataset, SnapshotError> {
+        let what = || format!("writing dataset {}/{name}", self.group.name());
+        let mut builder = self.group.new_dataset::<T>();
+        let rows = shape[0];
+        if self.layout.compression > 0 && rows > 0 {
+            let mut chunk = shape.to_vec();
+            chunk[0] = rows.min(CHUNK_ROWS);
+            builder = builder
+                .chunk(chunk)
+                .shuffle()
+                .deflate(self.layout.compression);
+        }
+        let ds = builder.shape(shape).create(name).ctx(self.path, what)?;
+        ds.as_writer().write_raw(data).ctx(self.path, what)?;
+        Ok(ds)
+    }
 }
 
 /// A true scalar attribute (scalar dataspace, not a length-1 array).
@@ -886,6 +1022,7 @@ pub fn read_snapshot<const D: usize>(
         kernel: KernelKind::default(),
         h_is_support_radius: false,
         modules: Vec::new(),
+        layout: Layout::default(),
     };
     let Some(kind) = kind else {
         return Ok((Particles::default(), meta));

@@ -905,7 +905,10 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             Some(c) => c,
             None => {
                 self.log_row(0.0)?;
-                self.write_due_snapshot()?;
+                self.skip_snapshot_times_before_start();
+                if self.next_snapshot_time() <= self.time + 1e-12 * self.time.abs() {
+                    self.write_due_snapshot()?;
+                }
                 let c = self.conserved();
                 self.checkpoints.initial = Some(c);
                 // The set-up row: first forces, relaxation, first snapshot.
@@ -1049,8 +1052,23 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         Ok(())
     }
 
+    /// The time of the next regular snapshot: the next of `output.times` (infinity after the
+    /// last), or the next multiple of `output.snapshot_dt` after the start.
     fn next_snapshot_time(&self) -> f64 {
-        self.start_time + self.next_snapshot as f64 * self.params.output.snapshot_dt
+        let k = self.next_snapshot;
+        match &self.params.output.times {
+            Some(times) => times.get(k as usize).copied().unwrap_or(f64::INFINITY),
+            None => self.start_time + k as f64 * self.params.output.snapshot_dt,
+        }
+    }
+
+    /// `output.times` before the start (an IC file's time, `simulation.t_begin`) are passed.
+    fn skip_snapshot_times_before_start(&mut self) {
+        if self.params.output.times.is_some() {
+            while self.next_snapshot_time() < self.time - 1e-12 * self.time.abs() {
+                self.next_snapshot += 1;
+            }
+        }
     }
 
     /// Writes the next numbered snapshot, and flushes `conserved.csv` with it (so the log on
@@ -1058,7 +1076,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     fn write_snapshot_now(&mut self) -> Result<()> {
         let clock = Instant::now();
         let path = snapshot_path(&self.out_dir, self.snapshots.len());
-        self.write_snapshot_to(&path)?;
+        self.write_snapshot_with(&path, self.params.output.layout())?;
         self.snapshots.push(path);
         self.last_snapshot_step = Some(self.step);
         self.log
@@ -1071,8 +1089,14 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         Ok(())
     }
 
-    /// Writes the current state to `path` (atomically).
+    /// Writes the current state to `path` (atomically), every dataset at full precision (a
+    /// diagnostic snapshot; the regular ones follow `output.fields` and `output.precision`).
     pub fn write_snapshot_to(&self, path: &Path) -> Result<()> {
+        self.write_snapshot_with(path, Default::default())
+    }
+
+    /// Writes the current state to `path` (atomically) with `layout`.
+    fn write_snapshot_with(&self, path: &Path, layout: crate::io::snapshot::Layout) -> Result<()> {
         let b = &self.boundary;
         let mut box_min = [0.0; 3];
         let mut box_max = [0.0; 3];
@@ -1108,6 +1132,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                 .iter()
                 .map(|m| (m.name().to_string(), m.snapshot_attributes()))
                 .collect(),
+            layout,
         };
         write_snapshot(path, &self.parts, &meta)?;
         Ok(())
