@@ -1,7 +1,8 @@
 //! `mithril run EXAMPLE --set simulation.t_end=0` writes exactly one snapshot, the t = 0 state,
 //! with the gravitational `Acceleration` and `Potential` datasets filled in; checked with h5py
 //! for the self-gravitating gas example (Evrard, `PartType0`) and the collisionless one
-//! (Plummer, `PartType1`, without the gas fields).
+//! (Plummer, `PartType1`, without the gas fields), and its `Code` group: the build and the
+//! command line of the binary that wrote it.
 //!
 //! Python is `.venv` at the workspace root (made by `scripts/setup`), or `MITHRIL_PYTHON`.
 
@@ -68,6 +69,19 @@ if w_expect is not None:
     assert abs(w / w_expect - 1) < w_tol, f"W = {w} against {w_expect}"
 else:
     assert abs(2 * k / abs(w) - 1) < 0.1, f"virial ratio {2 * k / abs(w)}"
+# Provenance: the binary records its build and the command that ran it.
+code = {k: (v.decode() if isinstance(v, bytes) else str(v)) for k, v in f["Code"].attrs.items()}
+import re, datetime
+assert code["Name"] == "Mithril", code
+assert re.fullmatch(r"[0-9a-f]{40}(\+modified)?|unknown", code["GitHash"]), code["GitHash"]
+assert code["BuildProfile"] in ("release", "debug"), code
+assert code["Compiler"].startswith("rustc "), code
+assert "sse2" in code["TargetFeatures"].split(",") or "neon" in code["TargetFeatures"], code
+assert code["CommandLine"].split()[1] == "run" and out in code["CommandLine"], code
+when = datetime.datetime.strptime(code["Date"], "%Y-%m-%dT%H:%M:%SZ").replace(tzinfo=datetime.timezone.utc)
+age = (datetime.datetime.now(datetime.timezone.utc) - when).total_seconds()
+assert 0 <= age < 600, (code["Date"], age)
+assert code["Host"], code
 print("t0_snapshot: OK")
 "#;
 
