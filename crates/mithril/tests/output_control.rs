@@ -3,6 +3,8 @@
 //! the rounding to single, and a size estimate (`Parameters::snapshot_plan`, printed by
 //! `mithril check`) that matches the files.
 
+mod common;
+
 use std::path::PathBuf;
 
 use hdf5_metno as hdf5;
@@ -13,15 +15,7 @@ use mithril::simulation::{self, RunSummary, Silent};
 const SOD: &str = include_str!("../../../examples/sod_1d.toml");
 
 fn params(name: &str, sets: &[&str]) -> (mithril::config::Validated<Parameters>, PathBuf) {
-    let dir = std::env::temp_dir().join(format!("mithril-output-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let mut all: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    all.push(format!(
-        "output.dir={}",
-        toml::Value::String(dir.display().to_string())
-    ));
-    let p = Parameters::from_toml_str(SOD, name, &all).unwrap_or_else(|e| panic!("{e}"));
-    (p, dir)
+    common::params(name, SOD, sets)
 }
 
 fn run(name: &str, sets: &[&str]) -> (RunSummary, usize) {

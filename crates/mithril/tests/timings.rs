@@ -1,10 +1,11 @@
 //! `timings.csv`: rows every `output.timings_every` steps whose phase columns add up to their
 //! wall time, and whose wall times add up to the run's.
 
+mod common;
+
 use std::collections::HashMap;
 use std::path::Path;
 
-use mithril::parameters::Parameters;
 use mithril::simulation::{self, Silent};
 
 const SOD: &str = include_str!("../../../examples/sod_1d.toml");
@@ -29,14 +30,7 @@ fn run(
     text: &str,
     sets: &[&str],
 ) -> (simulation::RunSummary, f64, Vec<HashMap<String, f64>>) {
-    let dir = std::env::temp_dir().join(format!("mithril-timings-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let mut all: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    all.push(format!(
-        "output.dir={}",
-        toml::Value::String(dir.display().to_string())
-    ));
-    let params = Parameters::from_toml_str(text, name, &all).unwrap_or_else(|e| panic!("{e}"));
+    let (params, dir) = common::params(&format!("timings-{name}"), text, sets);
     let clock = std::time::Instant::now();
     let summary = simulation::run(params, &mut Silent).unwrap();
     let elapsed = clock.elapsed().as_secs_f64();
@@ -114,20 +108,7 @@ fn self_gravity_is_timed_and_zero_writes_no_file() {
             .all(|r| r["density"] == 0.0 && r["force"] == 0.0)
     );
 
-    let dir = std::env::temp_dir().join(format!("mithril-timings-off-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let params = Parameters::from_toml_str(
-        SOD,
-        "sod",
-        &[
-            "output.timings_every=0".into(),
-            format!(
-                "output.dir={}",
-                toml::Value::String(dir.display().to_string())
-            ),
-        ],
-    )
-    .unwrap();
+    let (params, dir) = common::params("timings-off", SOD, &["output.timings_every=0"]);
     simulation::run(params, &mut Silent).unwrap();
     assert!(dir.join("conserved.csv").is_file());
     assert!(!dir.join("timings.csv").exists());

@@ -2,11 +2,13 @@
 
 #![allow(dead_code)]
 
+use mithril::config::Validated;
 use mithril::hydro::Hydrodynamics;
 use mithril::hydro::gradh_sph::GradhSph;
 use mithril::kernel::M4;
 use mithril::parameters::Parameters;
 use mithril::simulation::{FromParameters, RunSummary, Silent, Simulation};
+use std::path::PathBuf;
 
 /// A fresh output folder for test `name` under the system temp dir.
 pub fn out_dir(name: &str) -> String {
@@ -20,6 +22,15 @@ pub fn out_dir_path(name: &str) -> std::path::PathBuf {
     std::env::temp_dir().join("mithril-tests").join(name)
 }
 
+/// Parses `text` with `sets` overrides plus a fresh private output folder, which it returns.
+pub fn params(name: &str, text: &str, sets: &[&str]) -> (Validated<Parameters>, PathBuf) {
+    let dir = out_dir(name);
+    let mut all: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    all.push(format!("output.dir={}", toml::Value::String(dir.clone())));
+    let params = Parameters::from_toml_str(text, name, &all).unwrap_or_else(|e| panic!("{e}"));
+    (params, PathBuf::from(dir))
+}
+
 /// Parses `text` with `sets` overrides (plus a private output folder) and sets up the run
 /// with scheme `S` (which `hydro.scheme` and `hydro.kernel` in `text` or `sets` must name).
 pub fn build_with<const D: usize, S: Hydrodynamics<D> + FromParameters>(
@@ -27,9 +38,7 @@ pub fn build_with<const D: usize, S: Hydrodynamics<D> + FromParameters>(
     text: &str,
     sets: &[&str],
 ) -> Simulation<D, S> {
-    let mut all: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    all.push(format!("output.dir=\"{}\"", out_dir(name)));
-    let params = Parameters::from_toml_str(text, name, &all).expect("valid test parameters");
+    let (params, _) = params(name, text, sets);
     let scheme = S::from_parameters(&params);
     Simulation::<D, S>::new(params, scheme).expect("initial conditions")
 }
