@@ -50,7 +50,7 @@ fn the_base_file_is_valid() {
 fn misspelt_key_suggests_the_right_one() {
     assert_eq!(
         error_of(&replaced("gamma = 1.4", "gama = 1.4"), &[]),
-        "run.toml:6:1: eos.gama: unknown key; did you mean `gamma`? (allowed here: kind, gamma, sound_speed)"
+        "run.toml:6:1: eos.gama: unknown key; did you mean `gamma`? (allowed here: kind, gamma, sound_speed, rho_crit, polytropic_constant)"
     );
 }
 
@@ -196,7 +196,7 @@ fn courant_must_lie_in_the_unit_interval() {
 fn override_with_a_misspelt_key_is_caught() {
     assert_eq!(
         error_of(SOD, &["eos.gama=1.4"]),
-        "--set eos.gama=1.4: eos.gama: unknown key; did you mean `gamma`? (allowed here: kind, gamma, sound_speed)"
+        "--set eos.gama=1.4: eos.gama: unknown key; did you mean `gamma`? (allowed here: kind, gamma, sound_speed, rho_crit, polytropic_constant)"
     );
 }
 

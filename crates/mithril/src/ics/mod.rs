@@ -303,6 +303,7 @@ pub fn require_box<const D: usize>(
 pub(crate) fn check_periodic_wave(
     lx: f64,
     wavelength: f64,
+    density: f64,
     sound_speed: f64,
     eos: &eos::Params,
 ) -> Result<(), Invalid> {
@@ -324,6 +325,28 @@ pub(crate) fn check_periodic_wave(
                 format!(
                     "with eos.kind = \"isothermal\" the sound speed is eos.sound_speed = {}; give the same value here, got {sound_speed}",
                     eos.sound_speed
+                )
+            },
+        )?;
+    }
+    if matches!(
+        eos.kind,
+        eos::EosKind::Barotropic | eos::EosKind::Polytropic
+    ) {
+        // The wave travels at sqrt(dP/drho) of the gas's own law at the mean density.
+        let c = eos.build().sound_speed(density, 0.0);
+        let kind = if eos.kind == eos::EosKind::Barotropic {
+            "barotropic"
+        } else {
+            "polytropic"
+        };
+        check(
+            (sound_speed - c).abs() <= 1e-9 * c,
+            "ics.sound_speed",
+            || {
+                format!(
+                    "with eos.kind = \"{kind}\" the sound speed at ics.density = {density} is \
+                     sqrt(dP/drho) = {c:.12}; give that value here, got {sound_speed}"
                 )
             },
         )?;

@@ -113,7 +113,7 @@ impl Params {
         let (lo, hi) = require_box::<3>(boundary, "soundwave")?;
         require_periodic(boundary, dim, "soundwave")?;
         let lx = hi[0] - lo[0];
-        super::check_periodic_wave(lx, self.lambda(lx), self.sound_speed, eos)?;
+        super::check_periodic_wave(lx, self.lambda(lx), self.density, self.sound_speed, eos)?;
         Ok(())
     }
 }
@@ -141,7 +141,8 @@ pub fn generate<const D: usize>(
             Eos::Adiabatic { gamma } => {
                 c * c / (gamma * (gamma - 1.0)) * (1.0 + delta).powf(gamma - 1.0)
             }
-            Eos::Isothermal { .. } => eos.internal_energy(rho, rho * c * c),
+            // u fixed, or set by the density.
+            _ => eos.internal_energy(rho, rho * c * c),
         };
         let mut x = *x0;
         x[0] = lo[0] + s;

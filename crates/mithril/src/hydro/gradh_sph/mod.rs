@@ -66,8 +66,11 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for GradhSph<K> {
         let omega = 1.0 + s.h / (D as f64 * s.rho) * s.dw_dh;
         p.sph.omega[i] = omega;
         p.div_v[i] = s.div_v_sum / (omega * s.rho);
+        if let Some(u) = self.eos.u_of_density(s.rho) {
+            p.u[i] = u;
+        }
         p.pressure[i] = self.eos.pressure(s.rho, p.u[i]);
-        p.sound_speed[i] = self.eos.sound_speed(p.u[i]);
+        p.sound_speed[i] = self.eos.sound_speed(s.rho, p.u[i]);
         // The viscosity switch (Balsara alpha, corrected div v and curl v, CD limiter).
         self.viscosity.switch.finish_density(p, i, s);
     }
@@ -127,8 +130,11 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for GradhSph<K> {
     }
 
     fn predicted(&self, p: &mut Particles<D>, i: usize) {
+        if let Some(u) = self.eos.u_of_density(p.rho[i]) {
+            p.u[i] = u;
+        }
         p.pressure[i] = self.eos.pressure(p.rho[i], p.u[i]);
-        p.sound_speed[i] = self.eos.sound_speed(p.u[i]);
+        p.sound_speed[i] = self.eos.sound_speed(p.rho[i], p.u[i]);
     }
 
     fn finish_force(&self, p: &mut Particles<D>, i: usize, acc: &ForceAcc<D>) {

@@ -115,7 +115,7 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for PressureEntropySph<K> {
             // in place of rho). Stored here in place of q.
             SmoothingFrom::Pressure => 1.0 / (1.0 + s.h * s.weighted_dh / (D as f64 * s.weighted)),
         };
-        p.sound_speed[i] = self.eos.sound_speed(p.u[i]);
+        p.sound_speed[i] = self.eos.sound_speed(p.rho[i], p.u[i]);
         self.viscosity.switch.finish_density(p, i, s);
     }
 
@@ -192,7 +192,7 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for PressureEntropySph<K> {
     /// u; its smoothed pressure and q stay at their last density-pass values (no prediction of
     /// y = sum_j m_j u_j W_ij is made: a limitation under block timesteps).
     fn predicted(&self, p: &mut Particles<D>, i: usize) {
-        p.sound_speed[i] = self.eos.sound_speed(p.u[i]);
+        p.sound_speed[i] = self.eos.sound_speed(p.rho[i], p.u[i]);
     }
 
     fn finish_force(&self, p: &mut Particles<D>, i: usize, acc: &ForceAcc<D>) {
