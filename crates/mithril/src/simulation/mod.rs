@@ -498,8 +498,6 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             let support = self.supports();
             self.tree.restock(&self.parts.pos, &support);
             self.timings.add(Phase::Tree, clock);
-        }
-        if !self.modules.is_empty() {
             let clock = Instant::now();
             for m in &mut self.modules {
                 m.forces(ForceContext {
