@@ -107,6 +107,33 @@ fn assert_restart_is_exact<const D: usize>(name: &str, text: &str, sets: &[&str]
 
 const SOD: &str = include_str!("../../../examples/sod_1d.toml");
 
+/// With rows of several steps, a restart loses none: the checkpoint closes the row it falls in.
+#[test]
+fn timings_rows_keep_every_step_across_a_restart() {
+    let dir = out_dir("timings-rows");
+    let sets = ["output.timings_every=7"];
+    let mut monitor = StopAfter { at: 40, last: 0 };
+    let first = simulation::run(params(SOD, &dir, &sets), &mut monitor).unwrap();
+    assert!(first.stopped_at.is_some());
+    let rest = simulation::restart(&dir, &[], &mut Silent).unwrap();
+    let text = std::fs::read_to_string(dir.join("timings.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let steps: f64 = rows.iter().map(|r| r[1]).sum();
+    let updates: f64 = rows.iter().map(|r| r[3]).sum();
+    assert_eq!(steps, rest.steps as f64, "{text}");
+    assert_eq!(updates, 450.0 * rest.steps as f64);
+    // Step numbers only grow: nothing is counted twice.
+    assert!(rows.windows(2).all(|w| w[1][0] >= w[0][0]), "{text}");
+    assert!(
+        rows.iter().any(|r| r[0] == 40.0 && r[1] == 5.0),
+        "the part-row at the stop: {text}"
+    );
+}
+
 #[test]
 fn sod_global_timestep_gradh() {
     assert_restart_is_exact::<1>("sod", SOD, &["simulation.t_end=0.1"], 37);

@@ -10,7 +10,8 @@
 //! the density loop (the h-rho solve), the hydro force loop, the modules' forces (self-gravity),
 //! output (snapshots, `conserved.csv`, checkpoints), and `kick_drift`: the rest of the step —
 //! kicks, drifts, timestep selection and the driver's bookkeeping. The row of step 0 is the set-up:
-//! the first force evaluation, the relaxation phase and the first snapshot.
+//! the first force evaluation, the relaxation phase and the first snapshot. A checkpoint ends
+//! the row it falls in, so that a restart loses no step from the file.
 
 use std::fs::File;
 use std::io::{BufWriter, Seek, Write};
@@ -109,12 +110,12 @@ impl TimingsLog {
     }
 
     /// Writes what has gathered since the last row as a row for `step` (the set-up row of step
-    /// 0, the last row of a run), if anything has.
+    /// 0, the last row of a run, the part-row before a checkpoint), if anything has.
     pub fn write_row(&mut self, step: u64, time: f64) -> std::io::Result<()> {
         let Some(out) = &mut self.out else {
             return Ok(());
         };
-        if self.steps == 0 && self.spent.iter().all(|&t| t == 0.0) && step > 0 {
+        if self.steps == 0 && self.spent.iter().all(|&t| t == 0.0) {
             return Ok(());
         }
         let wall = self.row_start.elapsed().as_secs_f64();

@@ -177,9 +177,12 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             .log
             .flushed_len()
             .map_err(io_err("cannot write conserved.csv".into()))?;
+        // The steps since the last row go into a row of their own, before the cut a restart
+        // makes.
         let timings_len = self
             .timings
-            .flushed_len()
+            .write_row(self.step, self.time)
+            .and_then(|()| self.timings.flushed_len())
             .map_err(io_err("cannot write timings.csv".into()))?;
         let k = self.checkpoints.written;
         let path = checkpoint_path(&self.out_dir, k);
