@@ -7,39 +7,12 @@
 
 mod common;
 
-use mithril::analysis::SoundWave;
-
-const TEXT: &str = r#"
-[simulation]
-dimensions = 1
-t_end = 1.0
-[output]
-snapshot_dt = 10.0
-[viscosity]
-form = "none"
-[boundary]
-box_min = [0.0]
-box_max = [1.0]
-x = "periodic"
-[hydro]
-h_tolerance = 1e-10
-[ics]
-kind = "soundwave"
-amplitude = 1e-3
-resolution = 64
-"#;
-
-/// L1(v_x) / (c A) after one period, with `sets` choosing the EOS of a wave of speed 1.
-fn wave_error(name: &str, sets: &[&str]) -> (f64, f64) {
-    let (sim, summary) = common::run::<1>(name, TEXT, sets);
-    let wave = SoundWave {
-        density: 1.0,
-        sound_speed: 1.0,
-        amplitude: 1e-3,
-        wavelength: 1.0,
-        x0: 0.0,
-        gamma: 5.0 / 3.0,
-    };
+/// L1(v_x) / (c A) after one period at `resolution`, with `sets` choosing the EOS of a wave
+/// of speed 1, and the run's relative energy change.
+fn wave_error(name: &str, resolution: usize, sets: &[&str]) -> (f64, f64) {
+    let mut all = vec!["hydro.h_tolerance=1e-10"];
+    all.extend_from_slice(sets);
+    let (sim, summary) = common::run::<1>(name, &common::soundwave_text(1, resolution), &all);
     let p = &sim.parts;
     // The sound speed the Courant condition and the viscosity read is the law's, 1 to the
     // wave's O(A) variation (the isothermal c_0 = 0.645 of the barotropic law's low-density
@@ -51,20 +24,16 @@ fn wave_error(name: &str, sets: &[&str]) -> (f64, f64) {
             "{name}: sound speed {c} of particle {i}"
         );
     }
-    let l1 = (0..p.len())
-        .map(|i| (p.vel[i][0] - wave.velocity_at(p.pos[i][0], sim.time)).abs())
-        .sum::<f64>()
-        / p.len() as f64
-        / 1e-3;
-    (l1, common::energy_error(&summary))
+    (common::soundwave_l1(&sim), common::energy_error(&summary))
 }
 
 #[test]
 fn sound_waves_travel_at_sqrt_dp_drho_of_the_law() {
-    let (adiabatic, _) = wave_error("eos-adiabatic", &["eos.gamma=1.6666666666666667"]);
+    let (adiabatic, _) = wave_error("eos-adiabatic", 64, &["eos.gamma=1.6666666666666667"]);
     // Polytrope: gamma K rho0^(gamma-1) = 1 at rho0 = 1.
     let (poly, poly_energy) = wave_error(
         "eos-polytropic",
+        64,
         &[
             r#"eos.kind="polytropic""#,
             "eos.gamma=1.6666666666666667",
@@ -75,6 +44,7 @@ fn sound_waves_travel_at_sqrt_dp_drho_of_the_law() {
     let c0 = (1.0f64 / 2.4).sqrt();
     let (baro, _) = wave_error(
         "eos-barotropic",
+        64,
         &[
             r#"eos.kind="barotropic""#,
             "eos.gamma=1.4",
@@ -100,12 +70,12 @@ fn sound_waves_travel_at_sqrt_dp_drho_of_the_law() {
     // least 3x from 32 to 64 particles.
     let (baro32, _) = wave_error(
         "eos-barotropic-32",
+        32,
         &[
             r#"eos.kind="barotropic""#,
             "eos.gamma=1.4",
             "eos.rho_crit=1.0",
             &format!("eos.sound_speed={c0:.17}"),
-            "ics.resolution=32",
         ],
     );
     eprintln!(
@@ -117,8 +87,9 @@ fn sound_waves_travel_at_sqrt_dp_drho_of_the_law() {
 
 #[test]
 fn a_wave_speed_that_is_not_the_laws_is_refused() {
+    let text = common::soundwave_text(1, 64);
     let err = mithril::parameters::Parameters::from_toml_str(
-        TEXT,
+        &text,
         "eos-mismatch",
         &[
             r#"eos.kind="polytropic""#.into(),
@@ -132,7 +103,7 @@ fn a_wave_speed_that_is_not_the_laws_is_refused() {
         "{err}"
     );
     let err = mithril::parameters::Parameters::from_toml_str(
-        TEXT,
+        &text,
         "eos-bad",
         &[r#"eos.kind="barotropic""#.into(), "eos.rho_crit=-1".into()],
     )

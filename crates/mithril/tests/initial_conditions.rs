@@ -3,54 +3,13 @@
 
 mod common;
 
-use mithril::analysis::SoundWave;
-
-fn soundwave_text(dim: usize, resolution: usize) -> String {
-    let lo = vec!["0.0"; dim].join(", ");
-    let hi = vec!["1.0"; dim].join(", ");
-    format!(
-        r#"
-[simulation]
-dimensions = {dim}
-t_end = 1.0
-[output]
-snapshot_dt = 1.0
-[viscosity]
-form = "none"
-[boundary]
-box_min = [{lo}]
-box_max = [{hi}]
-x = "periodic"
-y = "periodic"
-z = "periodic"
-[ics]
-kind = "soundwave"
-amplitude = 1e-3
-resolution = {resolution}
-"#
-    )
-}
-
 /// L1 of v_x against the linear solution, in units of the velocity amplitude c A.
 fn soundwave_l1<const D: usize>(name: &str, resolution: usize) -> f64 {
     // The h-rho tolerance must sit well below the amplitude A = 1e-3 (the default 1e-6 adds
     // a density error of 1e-3 A that shows in the velocity at 128 particles).
     let sets = ["hydro.h_tolerance=1e-10"];
-    let (sim, _) = common::run::<D>(name, &soundwave_text(D, resolution), &sets);
-    let wave = SoundWave {
-        density: 1.0,
-        sound_speed: 1.0,
-        amplitude: 1e-3,
-        wavelength: 1.0,
-        x0: 0.0,
-        gamma: 5.0 / 3.0,
-    };
-    let p = &sim.parts;
-    let l1: f64 = (0..p.len())
-        .map(|i| (p.vel[i][0] - wave.velocity_at(p.pos[i][0], sim.time)).abs())
-        .sum::<f64>()
-        / p.len() as f64;
-    l1 / (wave.sound_speed * wave.amplitude)
+    let (sim, _) = common::run::<D>(name, &common::soundwave_text(D, resolution), &sets);
+    common::soundwave_l1(&sim)
 }
 
 /// One period of a 1D sound wave, inviscid: the wave comes back to its start with its

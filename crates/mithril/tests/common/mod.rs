@@ -112,3 +112,49 @@ pub fn run_k<const D: usize, K: mithril::kernel::Kernel>(
 ) -> (Simulation<D, GradhSph<K>>, RunSummary) {
     run_with::<D, GradhSph<K>>(name, text, sets)
 }
+
+/// A sound wave of amplitude A = 1e-3 and speed 1, one wavelength across the periodic unit
+/// box in `dim` dimensions, `resolution` particles along x, run inviscid for one period.
+pub fn soundwave_text(dim: usize, resolution: usize) -> String {
+    let lo = vec!["0.0"; dim].join(", ");
+    let hi = vec!["1.0"; dim].join(", ");
+    format!(
+        r#"
+[simulation]
+dimensions = {dim}
+t_end = 1.0
+[output]
+snapshot_dt = 1.0
+[viscosity]
+form = "none"
+[boundary]
+box_min = [{lo}]
+box_max = [{hi}]
+x = "periodic"
+y = "periodic"
+z = "periodic"
+[ics]
+kind = "soundwave"
+amplitude = 1e-3
+resolution = {resolution}
+"#
+    )
+}
+
+/// L1 of v_x against the linear solution of `soundwave_text`, in units of c A.
+pub fn soundwave_l1<const D: usize, S: Hydrodynamics<D>>(sim: &Simulation<D, S>) -> f64 {
+    let wave = mithril::analysis::SoundWave {
+        density: 1.0,
+        sound_speed: 1.0,
+        amplitude: 1e-3,
+        wavelength: 1.0,
+        x0: 0.0,
+        gamma: 5.0 / 3.0,
+    };
+    let p = &sim.parts;
+    let l1: f64 = (0..p.len())
+        .map(|i| (p.vel[i][0] - wave.velocity_at(p.pos[i][0], sim.time)).abs())
+        .sum::<f64>()
+        / p.len() as f64;
+    l1 / (wave.sound_speed * wave.amplitude)
+}
