@@ -22,6 +22,7 @@ pub mod io;
 pub mod kernel;
 pub mod math;
 pub mod module;
+pub mod nbody;
 pub mod neighbours;
 pub mod parameters;
 pub mod particles;

@@ -39,6 +39,8 @@ impl Units {
     pub const INVERSE_TIME2: Self = Self::of(0, 0, -2, 0);
     pub const VELOCITY: Self = Self::of(1, 0, -1, 0);
     pub const ACCELERATION: Self = Self::of(1, 0, -2, 0);
+    /// The time derivative of an acceleration.
+    pub const JERK: Self = Self::of(1, 0, -3, 0);
     /// Specific energy, also the gravitational potential: velocity squared.
     pub const SPECIFIC_ENERGY: Self = Self::of(2, 0, -2, 0);
     pub const SPECIFIC_ENERGY_RATE: Self = Self::of(2, 0, -3, 0);
