@@ -1,6 +1,6 @@
 //! Direct summation of the stars' mutual gravity with its time derivative, what the Hermite
 //! scheme needs at every evaluation. With r = x_j - x_i, v = v_j - v_i and Plummer softening
-//! s^2 = r^2 + eps^2, the contribution of star j to star i is (Makino & Aarseth 1992, eqs. 2-3)
+//! s^2 = r^2 + eps^2, the contribution of star j to star i is (Makino & Aarseth 1992)
 //!   a_ij   = G m_j r / s^3,
 //!   jerk_ij = G m_j [v / s^3 - 3 (r . v) r / s^5],
 //!   phi_ij = -G m_j / s.

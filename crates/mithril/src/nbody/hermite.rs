@@ -3,23 +3,25 @@
 //! predicts every star to the new time by its Taylor series, evaluates a and jerk for the stars
 //! due (`direct`), and corrects those with the Hermite interpolation of a over the step.
 //!
-//! Predictor (Makino & Aarseth 1992, eq. 7), for a star last corrected a time dt ago:
+//! Predictor (Makino & Aarseth 1992, sec. 2), for a star last corrected a time dt ago:
 //!   x_p = x + v dt + a dt^2/2 + j dt^3/6,    v_p = v + a dt + j dt^2/2.
-//! Corrector (eqs. 8-10): from a_0, j_0 at the start and a_1, j_1 at the end of the step,
-//!   a''_0  = [-6 (a_0 - a_1) - dt (4 j_0 + 2 j_1)] / dt^2,
-//!   a'''_0 = [12 (a_0 - a_1) + 6 dt (j_0 + j_1)] / dt^3,
-//!   x_1 = x_p + a''_0 dt^4/24 + a'''_0 dt^5/120,    v_1 = v_p + a''_0 dt^3/6 + a'''_0 dt^4/24.
-//! The local error is O(dt^5), the global O(dt^4).
+//! Corrector: from a_0, j_0 at the start and a_1, j_1 at the end of the step, in the
+//! time-symmetric form of Hut, Makino & McMillan (1995)
+//!   v_1 = v_0 + (a_0 + a_1) dt/2 + (j_0 - j_1) dt^2/12,
+//!   x_1 = x_0 + (v_0 + v_1) dt/2 + (a_0 - a_1) dt^2/12,
+//! which is Makino & Aarseth's Taylor corrector (x_p and v_p plus the a''_0 and a'''_0 terms of
+//! the Hermite interpolant, `derivatives`) exactly for v and to O(dt^5) for x. The local error
+//! is O(dt^5), the global O(dt^4).
 //!
-//! Timesteps: the criterion of Aarseth (1985; Makino & Aarseth 1992, eq. 11) at the end of the
+//! Timesteps: the criterion of Aarseth (1985; Makino & Aarseth 1992) at the end of the
 //! step, with a'' = a''_0 + a''' dt,
 //!   dt = eta sqrt[(|a| |a''| + |j|^2) / (|j| |a'''| + |a''|^2)],
 //! here written with eta outside the root so that halving `eta` halves every step (Aarseth's
 //! dimensionless parameter is eta^2; eta = 0.14 is his customary 0.02). The first step of a
 //! star is 0.1 eta times the shorter of |a| / |j| and its pairwise free-fall time. Steps are
-//! powers of two of the span that `evolve` covers,
-//! a star's step halves as often as the criterion asks, and doubles (one level at a time) only
-//! where the new time is a multiple of the doubled step, so the blocks stay synchronised.
+//! powers of two of the span that `evolve` covers; a star's step halves as often as the
+//! criterion asks, and doubles (one level at a time) only where the new time is a multiple of
+//! the doubled step, so the blocks stay synchronised.
 
 use super::direct::{AccJerk, Sources};
 use super::stars::Stars;
@@ -230,7 +232,7 @@ impl Hermite {
 }
 
 /// a''_0 and a'''_0 of star `i` over a step dt from its stored a_0, j_0 to the field `f` at the
-/// end (the Hermite interpolation, Makino & Aarseth 1992, eq. 8).
+/// end (the Hermite interpolant's a'' and a''' at the start, Makino & Aarseth 1992).
 #[inline]
 fn derivatives<const D: usize>(
     stars: &Stars<D>,
@@ -246,8 +248,7 @@ fn derivatives<const D: usize>(
 }
 
 /// The corrected position and velocity of star `i` after a step dt that ends with field `f`,
-/// in the time-symmetric form of Hut, Makino & McMillan (1995, eqs. 10-11), algebraically the
-/// corrector of Makino & Aarseth (1992, eqs. 9-10) for v and equal to it to O(dt^5) for x:
+/// in the time-symmetric form of Hut, Makino & McMillan (1995):
 ///   v_1 = v_0 + (a_0 + a_1) dt/2 + (j_0 - j_1) dt^2/12,
 ///   x_1 = x_0 + (v_0 + v_1) dt/2 + (a_0 - a_1) dt^2/12.
 #[inline]
