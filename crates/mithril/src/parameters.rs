@@ -43,6 +43,7 @@ pub struct Parameters {
     pub boundary: boundary::Params,
     pub ics: ics::Params,
     pub glass: ics::glass::Params,
+    pub stars: crate::nbody::Params,
 }
 
 /// The top-level sections, for "did you mean" on a misspelt section name.
@@ -61,6 +62,7 @@ const SECTIONS: &[&str] = &[
     "boundary",
     "ics",
     "glass",
+    "stars",
 ];
 
 impl Parameters {
@@ -105,6 +107,7 @@ impl Parameters {
                 "boundary" => params.boundary = decoder.decode(v, "boundary")?,
                 "ics" => params.ics = ics::Params::decode(&decoder, v)?,
                 "glass" => params.glass = decoder.decode(v, "glass")?,
+                "stars" => params.stars = decoder.decode(v, "stars")?,
                 other => {
                     return Err(ParamError {
                         location: decoder.locate_span(other, Some(key.span())),
@@ -134,13 +137,62 @@ impl Parameters {
         self.time.validate(d)?;
         self.tree.validate(d)?;
         self.gravity.validate(d)?;
-        self.hydro.validate_with(&self.eos, self.gravity.enabled)?;
+        // With `ics.kind = "none"` there are no bodies for gravity to move (stars only).
+        let no_particles = matches!(self.ics, ics::Params::None(_));
+        self.hydro
+            .validate_with(&self.eos, self.gravity.enabled || no_particles)?;
         self.boundary.validate(d)?;
         self.gravity
             .validate_with(&self.boundary, self.hydro.scheme == hydro::SchemeKind::None)?;
         self.ics.validate(d, &self.boundary, &self.eos)?;
         self.glass.validate(d)?;
+        self.stars.validate(d)?;
+        self.validate_stars()?;
         Ok(())
+    }
+
+    /// A run needs particles of some kind; the figure-eight needs G = 1; stars beside gas move
+    /// by the kick-drift-kick splitting of `nbody::module`, which fits the global-step KDK
+    /// leapfrog of the gas (the other integrators and block timesteps of the gas are not
+    /// coupled to them yet).
+    fn validate_stars(&self) -> Result<(), Invalid> {
+        use crate::config::check;
+        let no_gas = matches!(self.ics, ics::Params::None(_));
+        check(!no_gas || self.stars.enabled(), "ics.kind", || {
+            "\"none\" makes no particles: a run without gas or bodies needs stars \
+             ([stars] kind)"
+                .into()
+        })?;
+        check(
+            self.stars.kind != crate::nbody::StarsKind::FigureEight
+                || (self.gravity.g() - 1.0).abs() < 1e-12,
+            "stars.kind",
+            || {
+                format!(
+                    "the figure-eight initial conditions are for G = 1, but G = {} here \
+                     (set gravity.constant = 1 or dimensionless units)",
+                    self.gravity.g()
+                )
+            },
+        )?;
+        if !self.stars.enabled() || no_gas {
+            return Ok(());
+        }
+        check(
+            self.time.integrator == time::IntegratorKind::LeapfrogKdk,
+            "time.integrator",
+            || {
+                "stars with gas need time.integrator = \"leapfrog_kdk\" (the star-gas coupling \
+                 is a kick-drift-kick splitting)"
+                    .into()
+            },
+        )?;
+        check(self.time.block_levels == 1, "time.block_levels", || {
+            format!(
+                "stars with gas need the global timestep (time.block_levels = 1) for now, got {}",
+                self.time.block_levels
+            )
+        })
     }
 
     /// Fills in what other sections imply: G from `[units]` unless `gravity.constant` is set.

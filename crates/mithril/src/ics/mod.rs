@@ -51,7 +51,14 @@ pub enum Params {
     Khi(khi::Params),
     Noh(noh::Params),
     Square(square::Params),
+    /// No gas or bodies: a run of `[stars]` alone.
+    None(NoParticles),
 }
+
+/// `ics.kind = "none"` takes no further keys.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct NoParticles {}
 
 impl Default for Params {
     fn default() -> Self {
@@ -75,6 +82,7 @@ const KINDS: &[&str] = &[
     "khi",
     "noh",
     "square",
+    "none",
 ];
 
 /// A uniform fluid state: density, pressure, velocity (one entry per dimension; empty = 0).
@@ -168,6 +176,7 @@ impl Params {
             "khi" => Params::Khi(decoder.decode(rest, "ics")?),
             "noh" => Params::Noh(decoder.decode(rest, "ics")?),
             "square" => Params::Square(decoder.decode(rest, "ics")?),
+            "none" => Params::None(decoder.decode(rest, "ics")?),
             other => {
                 return Err(decoder.located(
                     "ics.kind",
@@ -197,7 +206,7 @@ impl Params {
             Params::Gresho(p) => Some(p.lattice),
             Params::Noh(p) => Some(p.lattice),
             Params::Square(p) => Some(p.lattice),
-            Params::File(_) | Params::Plummer(_) | Params::Khi(_) => None,
+            Params::File(_) | Params::Plummer(_) | Params::Khi(_) | Params::None(_) => None,
         }
     }
 
@@ -241,6 +250,7 @@ impl Params {
                 ((p.resolution as f64).powi(dim as i32), "ics.resolution")
             }
             Params::ColdSphere(p) => (p.particles as f64, "ics.particles"),
+            Params::None(_) => (0.0, "ics.kind"),
             Params::File(_) => return None,
         })
     }
@@ -269,6 +279,7 @@ impl Params {
             Params::Khi(p) => p.validate(dim, boundary, eos),
             Params::Noh(p) => p.validate(dim, eos),
             Params::Square(p) => p.validate(dim, boundary, eos),
+            Params::None(_) => Ok(()),
         }
     }
 }
@@ -416,6 +427,7 @@ pub fn generate<const D: usize>(
         Params::Khi(p) => khi::generate::<D>(p, boundary, &eos, eta)?,
         Params::Noh(p) => noh::generate::<D>(p, &eos, eta)?,
         Params::Square(p) => square::generate::<D>(p, boundary, &eos, eta)?,
+        Params::None(_) => return Ok((Particles::default(), None)),
     };
     if parts.is_empty() {
         return Err(crate::error::Error::Ics(

@@ -305,9 +305,29 @@ pub fn write_snapshot<const D: usize>(
     parts: &Particles<D>,
     meta: &SnapshotMeta,
 ) -> Result<(), SnapshotError> {
+    write_snapshot_with_groups(path, parts, &[], meta)
+}
+
+/// Particles of another kind than the run's gas or bodies (a module's: the stars'), written
+/// beside them as their own `PartType<N>` group with every field their set declares with a
+/// snapshot name.
+pub struct ParticleGroup<'a, const D: usize> {
+    /// The GADGET particle type: the group is `PartType<gadget_type>` (2 to 5).
+    pub gadget_type: usize,
+    pub set: &'a dyn FieldSet<D>,
+}
+
+/// As `write_snapshot`, with further particle groups. A run without gas or bodies (stars only)
+/// writes no `PartType0`/`PartType1` group.
+pub fn write_snapshot_with_groups<const D: usize>(
+    path: &Path,
+    parts: &Particles<D>,
+    groups: &[ParticleGroup<'_, D>],
+    meta: &SnapshotMeta,
+) -> Result<(), SnapshotError> {
     check_writable(path, parts, meta)?;
     let tmp = temp_path(path);
-    let result = write_file(&tmp, path, parts, meta).and_then(|()| {
+    let result = write_file(&tmp, path, parts, groups, meta).and_then(|()| {
         // Make the data durable before the rename publishes it.
         std::fs::File::open(&tmp)
             .and_then(|f| f.sync_all())
@@ -371,6 +391,7 @@ fn write_file<const D: usize>(
     file_path: &Path,
     path: &Path,
     parts: &Particles<D>,
+    groups: &[ParticleGroup<'_, D>],
     meta: &SnapshotMeta,
 ) -> Result<(), SnapshotError> {
     let file = hdf5::File::create(file_path).ctx(path, || {
@@ -380,13 +401,27 @@ fn write_file<const D: usize>(
         let header = file
             .create_group("Header")
             .ctx(path, || "creating group Header".into())?;
-        write_header(&header, path, parts.len() as u64, meta)?;
+        let mut counts = [0_u64; N_TYPES];
+        counts[meta.kind.gadget_type()] = parts.len() as u64;
+        for g in groups {
+            counts[g.gadget_type] += g.set.len() as u64;
+        }
+        write_header(&header, path, &counts, meta)?;
 
-        let group_name = meta.kind.group();
-        let group = file
-            .create_group(group_name)
-            .ctx(path, || format!("creating group {group_name}"))?;
-        write_fields(&group, path, parts, meta)?;
+        if !parts.is_empty() || groups.is_empty() {
+            let group_name = meta.kind.group();
+            let group = file
+                .create_group(group_name)
+                .ctx(path, || format!("creating group {group_name}"))?;
+            write_fields(&group, path, parts, meta)?;
+        }
+        for g in groups {
+            let group_name = format!("PartType{}", g.gadget_type);
+            let group = file
+                .create_group(&group_name)
+                .ctx(path, || format!("creating group {group_name}"))?;
+            write_fields(&group, path, g.set, meta)?;
+        }
 
         let params = file
             .create_group("Parameters")
@@ -430,16 +465,12 @@ fn write_file<const D: usize>(
 fn write_header(
     header: &Group,
     path: &Path,
-    n: u64,
+    counts: &[u64; N_TYPES],
     meta: &SnapshotMeta,
 ) -> Result<(), SnapshotError> {
-    let mut this_file = [0_u64; N_TYPES];
-    let mut total = [0_u32; N_TYPES];
-    let mut high_word = [0_u32; N_TYPES];
-    let t = meta.kind.gadget_type();
-    this_file[t] = n;
-    total[t] = (n & 0xffff_ffff) as u32;
-    high_word[t] = (n >> 32) as u32;
+    let this_file = *counts;
+    let total = counts.map(|n| (n & 0xffff_ffff) as u32);
+    let high_word = counts.map(|n| (n >> 32) as u32);
     let box_size = (0..3)
         .map(|k| meta.box_max[k] - meta.box_min[k])
         .fold(0.0_f64, f64::max);
@@ -484,7 +515,7 @@ fn write_header(
 fn write_fields<const D: usize>(
     group: &Group,
     path: &Path,
-    parts: &Particles<D>,
+    parts: &(impl FieldSet<D> + ?Sized),
     meta: &SnapshotMeta,
 ) -> Result<(), SnapshotError> {
     let mut result = Ok(());

@@ -16,6 +16,9 @@
 
 use crate::boundary::Boundary;
 use crate::error::Result;
+use crate::io::checkpoint::{Checkpoint, CheckpointWriter};
+use crate::io::snapshot::ParticleGroup;
+use crate::math::Vector;
 use crate::particles::Particles;
 use crate::tree::Tree;
 
@@ -67,7 +70,12 @@ pub struct ForceContext<'a, const D: usize> {
 /// spin a sink carries), added to the particles' kinetic and thermal energy and momenta.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ConservedTerms {
+    /// Kinetic energy of the module's own particles (stars).
+    pub kinetic: f64,
+    /// Potential energy (gravity's; the stars' pairs and their pairs with the gas).
     pub energy: f64,
+    /// Mass held by the module's own particles.
+    pub mass: f64,
     pub momentum: [f64; 3],
     pub angular_momentum: [f64; 3],
 }
@@ -97,6 +105,22 @@ pub trait PhysicsModule<const D: usize>: Send + Sync {
         f64::INFINITY
     }
 
+    /// At the start of a global step of length `dt` at `time`, before the gas moves: a module
+    /// with particles of its own moves them through the step here (the stars: half a kick
+    /// from the gas, then their own integrator over dt).
+    fn start_step(
+        &mut self,
+        _parts: &Particles<D>,
+        _time: f64,
+        _step: u64,
+        _dt: f64,
+    ) -> Result<()> {
+        Ok(())
+    }
+
+    /// At the end of that step, after the new forces (the stars' closing half kick).
+    fn finish_step(&mut self, _parts: &Particles<D>, _dt: f64) {}
+
     /// Particle `i` has just completed a step of length `dt`.
     fn end_of_step(&mut self, _parts: &mut Particles<D>, _i: usize, _dt: f64) {}
 
@@ -109,6 +133,31 @@ pub trait PhysicsModule<const D: usize>: Send + Sync {
     /// This module's terms of the conserved quantities in the current state.
     fn conserved(&self, _parts: &Particles<D>) -> ConservedTerms {
         ConservedTerms::default()
+    }
+
+    /// The module's own particles, written to snapshots as their own `PartType<N>` group.
+    fn snapshot_group(&self) -> Option<ParticleGroup<'_, D>> {
+        None
+    }
+
+    /// The stars, if this module holds them.
+    fn stars(&self) -> Option<&crate::nbody::Stars<D>> {
+        None
+    }
+
+    /// The box around the module's own particles (for the snapshot box of open runs).
+    fn extent(&self) -> Option<(Vector<D>, Vector<D>)> {
+        None
+    }
+
+    /// Writes the module's state that a bit-exact restart needs (entries named `<name>.*`).
+    fn checkpoint(&self, _w: &mut CheckpointWriter) -> Result<()> {
+        Ok(())
+    }
+
+    /// Reads back what `checkpoint` wrote.
+    fn restore(&mut self, _ckpt: &Checkpoint) -> Result<()> {
+        Ok(())
     }
 
     /// What a reader of a snapshot needs to interpret this module's fields, written as

@@ -5,7 +5,10 @@
 pub mod direct;
 pub mod hermite;
 pub mod ics;
+pub mod module;
+pub mod params;
 pub mod stars;
 
 pub use hermite::{EvolveStats, Hermite, Scratch, StepCollapse};
+pub use params::{Params, StarsKind};
 pub use stars::Stars;

@@ -23,6 +23,10 @@ crate::field_set! {
         jerk: Vector<D> = Vector::zero() => snapshot("Jerk"), units(Units::JERK);
         /// Gravitational potential at the last evaluation (star-star part).
         potential: f64 = 0.0 => snapshot("Potential"), units(Units::SPECIFIC_ENERGY);
+        /// Acceleration by the gas at the last force evaluation (the kicks of the coupling).
+        gas_acc: Vector<D> = Vector::zero() => units(Units::ACCELERATION);
+        /// Potential of the gas at the star at the last force evaluation.
+        gas_potential: f64 = 0.0 => units(Units::SPECIFIC_ENERGY);
         /// The step the Aarseth criterion asked for at the end of the last step (0: not yet
         /// set; the start-up criterion is used).
         dt_wanted: f64 = 0.0 => snapshot("Timestep"), units(Units::TIME);
@@ -59,7 +63,7 @@ impl<const D: usize> Stars<D> {
             .sum()
     }
 
-    /// Potential energy 1/2 sum_i m_i phi_i of the last evaluation.
+    /// Potential energy of the star-star pairs, 1/2 sum_i m_i phi_i, at the last evaluation.
     pub fn potential_energy(&self) -> f64 {
         (0..self.len())
             .map(|i| 0.5 * self.mass[i] * self.potential[i])

@@ -219,6 +219,9 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             w.f64s("block_cycle_reals", &reals)?;
         }
         write_tree(&mut w, &self.tree)?;
+        for m in &self.modules {
+            m.checkpoint(&mut w)?;
+        }
         let path = w.finish()?;
         self.checkpoints.written = k + 1;
         self.checkpoints.last_wall = Instant::now();
@@ -259,7 +262,10 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             TimingsLog::resume(&timings_path, timings_len, params.output.timings_every).map_err(
                 io_err(format!("cannot continue {}", timings_path.display())),
             )?;
-        let mut sim = Self::assemble(params, scheme, parts, boundary, out_dir, log);
+        let mut sim = Self::assemble(params, scheme, parts, boundary, out_dir, log)?;
+        for m in &mut sim.modules {
+            m.restore(ckpt)?;
+        }
         sim.timings = timings;
         sim.time = ckpt.f64("time")?;
         sim.start_time = if ckpt.has("start_time") {

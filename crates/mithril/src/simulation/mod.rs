@@ -28,7 +28,7 @@ use crate::hydro::gradh_sph::GradhSph;
 use crate::hydro::pressure_entropy_sph::PressureEntropySph;
 use crate::hydro::{DensitySums, Hydrodynamics, SchemeKind};
 use crate::io::conserved::{Conserved, ConservedLog};
-use crate::io::snapshot::{SnapshotMeta, snapshot_path, write_snapshot};
+use crate::io::snapshot::{SnapshotMeta, snapshot_path, write_snapshot_with_groups};
 use crate::io::timings::{Phase, TimingsLog};
 use crate::kernel::{Kernel, KernelKind, M4, Quintic, WendlandC2, WendlandC4, WendlandC6};
 use crate::math::Vector;
@@ -136,6 +136,8 @@ pub struct Simulation<const D: usize, S: Hydrodynamics<D>> {
     pub modules: Vec<Box<dyn PhysicsModule<D>>>,
     /// Whether the `[relaxation]` phase has run (it runs once).
     relaxed: bool,
+    /// During the relaxation phase: the modules' own particles (stars) stay where they are.
+    relaxing: bool,
     /// When the next checkpoint is due, and what a restart resumed from.
     checkpoints: checkpoint::Bookkeeping,
 }
@@ -195,6 +197,8 @@ pub trait DynSimulation<const D: usize> {
     fn advance(&mut self, dt: f64) -> Result<()>;
     fn relax(&mut self) -> Result<RelaxSummary>;
     fn conserved(&self) -> Conserved;
+    /// The N-body stars of `[stars]`, if the run has them.
+    fn stars(&self) -> Option<&crate::nbody::Stars<D>>;
 }
 
 impl<const D: usize, S: Hydrodynamics<D>> DynSimulation<D> for Simulation<D, S> {
@@ -218,6 +222,9 @@ impl<const D: usize, S: Hydrodynamics<D>> DynSimulation<D> for Simulation<D, S> 
     }
     fn conserved(&self) -> Conserved {
         Simulation::conserved(self)
+    }
+    fn stars(&self) -> Option<&crate::nbody::Stars<D>> {
+        self.modules.iter().find_map(|m| m.stars())
     }
 }
 
@@ -370,7 +377,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         let timings_path = out_dir.join("timings.csv");
         let timings = TimingsLog::create(&timings_path, params.output.timings_every)
             .map_err(io_err(format!("cannot create {}", timings_path.display())))?;
-        let mut sim = Self::assemble(params, scheme, parts, boundary, out_dir, log);
+        let mut sim = Self::assemble(params, scheme, parts, boundary, out_dir, log)?;
         sim.timings = timings;
         sim.time = start;
         sim.start_time = start;
@@ -388,7 +395,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         boundary: Boundary<D>,
         out_dir: PathBuf,
         log: ConservedLog,
-    ) -> Self {
+    ) -> Result<Self> {
         let mut modules: Vec<Box<dyn PhysicsModule<D>>> = Vec::new();
         if params.gravity.enabled {
             if S::ACTIVE {
@@ -401,7 +408,14 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                 )));
             }
         }
-        Self {
+        if params.stars.enabled() {
+            modules.push(Box::new(crate::nbody::module::StarsModule::<D>::new(
+                &params.stars,
+                params.gravity.g(),
+                crate::gravity::softening::KernelGravity::new::<S::Kernel>(),
+            )?));
+        }
+        Ok(Self {
             params,
             parts,
             boundary,
@@ -426,8 +440,9 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             block: Default::default(),
             modules,
             relaxed: false,
+            relaxing: false,
             checkpoints: checkpoint::Bookkeeping::default(),
-        }
+        })
     }
 
     fn density_settings(&self) -> DensitySettings {
@@ -771,11 +786,25 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         if self.step % self.params.tree.rebuild_every == 0 {
             self.rebuild_tree();
         }
+        let (time, step) = (self.time, self.step);
+        let mut failed = None;
+        for m in self.modules.iter_mut().filter(|_| !self.relaxing) {
+            if let Err(e) = m.start_step(&self.parts, time, step, dt) {
+                failed = Some(e);
+                break;
+            }
+        }
+        if let Some(e) = failed {
+            return Err(self.with_diagnostic(e));
+        }
         match self.params.time.integrator {
             IntegratorKind::LeapfrogKdk => self.step_leapfrog_kdk(dt)?,
             IntegratorKind::LeapfrogDkd => self.step_leapfrog_dkd(dt)?,
             IntegratorKind::Rk2 => self.step_rk2(dt)?,
             IntegratorKind::PredictorCorrector => self.step_predictor_corrector(dt)?,
+        }
+        for m in self.modules.iter_mut().filter(|_| !self.relaxing) {
+            m.finish_step(&self.parts, dt);
         }
         for i in 0..self.parts.len() {
             self.end_of_step(i, dt);
@@ -818,14 +847,19 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         }
         let mut steps = 0;
         let mut t = 0.0;
+        self.relaxing = true;
         while t < rp.duration * (1.0 - 1e-12) {
             let dt = self.timestep().min(rp.duration - t);
-            self.advance(dt)?;
+            if let Err(e) = self.advance(dt) {
+                self.relaxing = false;
+                return Err(e);
+            }
             let damp = (-dt / rp.damping_time).exp();
             self.parts.vel.iter_mut().for_each(|v| *v *= damp);
             t += dt;
             steps += 1;
         }
+        self.relaxing = false;
         let p = &self.parts;
         let (mut mv2, mut m) = (0.0, 0.0);
         for i in 0..p.len() {
@@ -870,7 +904,9 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         let mut c = Conserved::of(&self.parts);
         for m in &self.modules {
             let t = m.conserved(&self.parts);
+            c.kinetic += t.kinetic;
             c.potential += t.energy;
+            c.mass += t.mass;
             for k in 0..3 {
                 c.momentum[k] += t.momentum[k];
                 c.angular_momentum[k] += t.angular_momentum[k];
@@ -883,8 +919,14 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     pub fn run(&mut self, monitor: &mut dyn Monitor) -> Result<RunSummary> {
         let t_end = self.params.simulation.t_end;
         let updates_at_start = self.updates;
+        let others: String = self
+            .modules
+            .iter()
+            .filter_map(|m| m.snapshot_group().map(|g| (m.name(), g.set.len())))
+            .map(|(name, n)| format!(" and {n} {name}"))
+            .collect();
         monitor.log(&format!(
-            "{} particles in {D}D, kernel {}, t_end = {t_end}, output in {}",
+            "{} particles{others} in {D}D, kernel {}, t_end = {t_end}, output in {}",
             self.parts.len(),
             S::Kernel::NAME,
             self.out_dir.display()
@@ -1102,7 +1144,12 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         let (lo, hi) = if b.has_box() {
             (b.lo, b.hi)
         } else {
-            bounding_box(&self.parts)
+            let (mut lo, mut hi) = bounding_box(&self.parts);
+            for (l, h) in self.modules.iter().filter_map(|m| m.extent()) {
+                lo = lo.min(&l);
+                hi = hi.max(&h);
+            }
+            (lo, hi)
         };
         for k in 0..D {
             box_min[k] = lo[k];
@@ -1132,7 +1179,12 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                 .collect(),
             layout,
         };
-        write_snapshot(path, &self.parts, &meta)?;
+        let groups: Vec<_> = self
+            .modules
+            .iter()
+            .filter_map(|m| m.snapshot_group())
+            .collect();
+        write_snapshot_with_groups(path, &self.parts, &groups, &meta)?;
         Ok(())
     }
 }
