@@ -44,6 +44,7 @@ pub struct Parameters {
     pub ics: ics::Params,
     pub glass: ics::glass::Params,
     pub stars: crate::nbody::Params,
+    pub sinks: crate::nbody::sinks::Params,
 }
 
 /// The top-level sections, for "did you mean" on a misspelt section name.
@@ -63,6 +64,7 @@ const SECTIONS: &[&str] = &[
     "ics",
     "glass",
     "stars",
+    "sinks",
 ];
 
 impl Parameters {
@@ -108,6 +110,7 @@ impl Parameters {
                 "ics" => params.ics = ics::Params::decode(&decoder, v)?,
                 "glass" => params.glass = decoder.decode(v, "glass")?,
                 "stars" => params.stars = decoder.decode(v, "stars")?,
+                "sinks" => params.sinks = decoder.decode(v, "sinks")?,
                 other => {
                     return Err(ParamError {
                         location: decoder.locate_span(other, Some(key.span())),
@@ -147,6 +150,7 @@ impl Parameters {
         self.ics.validate(d, &self.boundary, &self.eos)?;
         self.glass.validate(d)?;
         self.stars.validate(d)?;
+        self.sinks.validate(d)?;
         self.validate_stars()?;
         Ok(())
     }
@@ -175,7 +179,25 @@ impl Parameters {
                 )
             },
         )?;
-        if !self.stars.enabled() || no_gas {
+        if self.sinks.enabled {
+            check(
+                !no_gas && self.hydro.scheme != hydro::SchemeKind::None,
+                "sinks.enabled",
+                || "sinks form from and accrete gas: they need a hydro scheme and gas ICs".into(),
+            )?;
+            check(
+                self.sinks.rho_sink.is_infinite()
+                    || !self.sinks.potential_minimum
+                    || self.gravity.enabled,
+                "sinks.potential_minimum",
+                || {
+                    "the potential-minimum test of sink formation needs self-gravity \
+                     (gravity.enabled = true), or set it to false"
+                        .into()
+                },
+            )?;
+        }
+        if !(self.stars.enabled() || self.sinks.enabled) || no_gas {
             return Ok(());
         }
         check(

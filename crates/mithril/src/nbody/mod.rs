@@ -7,6 +7,7 @@ pub mod hermite;
 pub mod ics;
 pub mod module;
 pub mod params;
+pub mod sinks;
 pub mod stars;
 
 pub use hermite::{EvolveStats, Hermite, Scratch, StepCollapse};

@@ -17,6 +17,7 @@ use rayon::prelude::*;
 
 use super::hermite::{EvolveStats, Hermite, Scratch};
 use super::params::Params;
+use super::sinks::Params as SinkParams;
 use super::stars::Stars;
 use crate::error::{Error, Result};
 use crate::gravity::softening::KernelGravity;
@@ -29,6 +30,9 @@ use crate::particles::field::FieldSet;
 
 /// GADGET's particle type of stars: the snapshot group `PartType4`.
 pub const STAR_TYPE: usize = 4;
+/// The type of sinks (`PartType5`, GADGET's black holes): a run with `[sinks]` writes its
+/// stars there, sinks and stars alike (a star is a sink of radius 0).
+pub const SINK_TYPE: usize = 5;
 
 pub struct StarsModule<const D: usize> {
     pub stars: Stars<D>,
@@ -37,20 +41,45 @@ pub struct StarsModule<const D: usize> {
     softening: f64,
     /// The gas kernel's softened gravity, for the star-gas pairs.
     kernel: KernelGravity,
+    /// `[sinks]`, and the kernel's support in units of h (a new sink's default radius).
+    sinks: SinkParams,
+    support: f64,
+    /// Time at the end of the current step, and its length (for the sinks' bookkeeping).
+    step_end: f64,
+    step_dt: f64,
     /// Work of the last `start_step`.
     pub stats: EvolveStats,
 }
 
 impl<const D: usize> StarsModule<D> {
-    /// The stars of `params` (with G = `g`), their first acceleration and jerk evaluated;
-    /// `kernel` softens their gravity with the gas.
-    pub fn new(params: &Params, g: f64, kernel: KernelGravity) -> Result<Self> {
-        let stars = params.initial_stars::<D>(g)?;
-        Ok(Self::with_stars(params, g, kernel, stars))
+    /// The stars of `params` (with G = `g`) at time `start`, their first acceleration and jerk
+    /// evaluated; `kernel` softens their gravity with the gas. With `[sinks]` they accrete
+    /// within `sinks.radius`.
+    pub fn new(
+        params: &Params,
+        sinks: &SinkParams,
+        g: f64,
+        kernel: KernelGravity,
+        start: f64,
+    ) -> Result<Self> {
+        let mut stars = params.initial_stars::<D>(g)?;
+        for i in 0..stars.len() {
+            stars.formation_time[i] = start;
+            if sinks.enabled {
+                stars.radius[i] = sinks.radius.unwrap_or(0.0);
+            }
+        }
+        Ok(Self::with_stars(params, sinks, g, kernel, stars))
     }
 
     /// A module around given stars.
-    pub fn with_stars(params: &Params, g: f64, kernel: KernelGravity, mut stars: Stars<D>) -> Self {
+    pub fn with_stars(
+        params: &Params,
+        sinks: &SinkParams,
+        g: f64,
+        kernel: KernelGravity,
+        mut stars: Stars<D>,
+    ) -> Self {
         let hermite = Hermite {
             eta: params.eta,
             g,
@@ -64,7 +93,11 @@ impl<const D: usize> StarsModule<D> {
             hermite,
             scratch,
             softening: params.softening,
+            support: kernel.support(),
             kernel,
+            sinks: sinks.clone(),
+            step_end: 0.0,
+            step_dt: 0.0,
             stats: EvolveStats::default(),
         }
     }
@@ -162,6 +195,8 @@ impl<const D: usize> PhysicsModule<D> for StarsModule<D> {
 
     /// The first half kick from the gas, then the stars' own Hermite integration through dt.
     fn start_step(&mut self, parts: &Particles<D>, time: f64, step: u64, dt: f64) -> Result<()> {
+        self.step_end = time + dt;
+        self.step_dt = dt;
         let coupled = !parts.is_empty();
         if coupled {
             self.kick(0.5 * dt);
@@ -194,6 +229,32 @@ impl<const D: usize> PhysicsModule<D> for StarsModule<D> {
         }
     }
 
+    /// Sink formation and accretion (`nbody::sinks`); gas taken in makes the driver rebuild
+    /// its tree.
+    fn after_step(&mut self, parts: &mut Particles<D>) -> Result<bool> {
+        if !self.sinks.enabled {
+            return Ok(false);
+        }
+        let gravity = super::sinks::GasGravity {
+            g: self.hermite.g,
+            kernel: &self.kernel,
+            support: self.support,
+        };
+        let changes = super::sinks::form_and_accrete(
+            &self.sinks,
+            &mut self.stars,
+            parts,
+            &gravity,
+            self.step_end,
+            self.step_dt,
+        );
+        if changes.formed > 0 {
+            // New stars need their acceleration and jerk before their first Hermite step.
+            self.hermite.initialise(&mut self.stars, &mut self.scratch);
+        }
+        Ok(changes.any())
+    }
+
     /// The stars' kinetic energy, the star-star and star-gas potential energy (each pair
     /// once), their mass and momenta.
     fn conserved(&self, _parts: &Particles<D>) -> ConservedTerms {
@@ -210,7 +271,11 @@ impl<const D: usize> PhysicsModule<D> for StarsModule<D> {
 
     fn snapshot_group(&self) -> Option<ParticleGroup<'_, D>> {
         Some(ParticleGroup {
-            gadget_type: STAR_TYPE,
+            gadget_type: if self.sinks.enabled {
+                SINK_TYPE
+            } else {
+                STAR_TYPE
+            },
             set: &self.stars,
         })
     }

@@ -27,6 +27,17 @@ crate::field_set! {
         gas_acc: Vector<D> = Vector::zero() => units(Units::ACCELERATION);
         /// Potential of the gas at the star at the last force evaluation.
         gas_potential: f64 = 0.0 => units(Units::SPECIFIC_ENERGY);
+        /// Accretion radius of a sink (0: a star that accretes nothing).
+        radius: f64 = 0.0 => snapshot("SinkRadius"), units(Units::LENGTH);
+        /// Angular momentum about its own centre carried by a sink: the spin of the gas it
+        /// formed from and accreted (3D).
+        spin: Vector<D> = Vector::zero() => snapshot("Spin"), units(Units::ANGULAR_MOMENTUM);
+        /// When the sink formed (the start time for stars of `[stars]`).
+        formation_time: f64 = 0.0 => snapshot("FormationTime"), units(Units::TIME);
+        /// Gas mass accreted since formation (including the gas it formed from).
+        accreted_mass: f64 = 0.0 => snapshot("AccretedMass"), units(Units::MASS);
+        /// Mass accreted in the last step divided by its length.
+        accretion_rate: f64 = 0.0 => snapshot("AccretionRate"), units(Units::MASS_RATE);
         /// The step the Aarseth criterion asked for at the end of the last step (0: not yet
         /// set; the start-up criterion is used).
         dt_wanted: f64 = 0.0 => snapshot("Timestep"), units(Units::TIME);
@@ -82,13 +93,14 @@ impl<const D: usize> Stars<D> {
         p
     }
 
-    /// Angular momentum sum_i m_i x_i cross v_i about the origin.
+    /// Angular momentum about the origin: sum_i m_i x_i cross v_i plus the sinks' spins.
     pub fn angular_momentum(&self) -> [f64; 3] {
         let mut l = [0.0; 3];
         for i in 0..self.len() {
             let c = self.pos[i].cross_3d(&(self.vel[i] * self.mass[i]));
+            let s = self.spin[i].to_3d();
             for k in 0..3 {
-                l[k] += c[k];
+                l[k] += c[k] + s[k];
             }
         }
         l

@@ -408,11 +408,13 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                 )));
             }
         }
-        if params.stars.enabled() {
+        if params.stars.enabled() || params.sinks.enabled {
             modules.push(Box::new(crate::nbody::module::StarsModule::<D>::new(
                 &params.stars,
+                &params.sinks,
                 params.gravity.g(),
                 crate::gravity::softening::KernelGravity::new::<S::Kernel>(),
+                params.simulation.t_begin.unwrap_or(0.0),
             )?));
         }
         Ok(Self {
@@ -781,7 +783,8 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     }
 
     /// One global step of size `dt` with the integrator of `time.integrator` (see
-    /// `simulation::integrators`), then the end-of-step hooks of every particle.
+    /// `simulation::integrators`), then the end-of-step hooks of every particle and the
+    /// after-step hooks (which may add or remove particles).
     pub fn advance(&mut self, dt: f64) -> Result<()> {
         if self.step % self.params.tree.rebuild_every == 0 {
             self.rebuild_tree();
@@ -809,6 +812,9 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         for i in 0..self.parts.len() {
             self.end_of_step(i, dt);
         }
+        if !self.relaxing {
+            self.after_step()?;
+        }
         Ok(())
     }
 
@@ -825,7 +831,10 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     }
 
     /// AFTER-STEP HOOKS: once per (sub-)step, after every particle's end-of-step hooks. A
-    /// module that added or removed particles makes the driver rebuild the tree.
+    /// module that added or removed particles makes the driver rebuild the tree and evaluate
+    /// the forces again: the accelerations the next step's first kick uses must be those
+    /// among the particles that remain, or the pairs with a removed particle would kick one
+    /// side only and momentum would not be conserved.
     fn after_step(&mut self) -> Result<()> {
         let mut changed = false;
         for m in &mut self.modules {
@@ -833,6 +842,10 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         }
         if changed {
             self.rebuild_tree();
+            let updates = self.updates;
+            self.compute_forces()?;
+            // A re-evaluation, not new work on the step's particles.
+            self.updates = updates;
         }
         Ok(())
     }
@@ -1018,7 +1031,6 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             }
             let landing_on_end = dt == to_end;
             self.advance(dt)?;
-            self.after_step()?;
             if landing_on_end {
                 self.time = t_end;
             }

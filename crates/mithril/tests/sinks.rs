@@ -1,0 +1,278 @@
+//! Sink particles (`[sinks]`, `nbody::sinks`): accretion of a collapsing cold sphere onto a
+//! central sink against the free-fall arrival times, conservation of mass, momentum and
+//! angular momentum through accretion and formation, and a sink forming where a collapse
+//! first passes the threshold density.
+
+mod common;
+
+use mithril::simulation::{self, DynSimulation, Start};
+
+const COLD_SPHERE_WITH_SINK: &str = r#"
+[simulation]
+dimensions = 3
+[output]
+snapshot_dt = 100.0
+[gravity]
+enabled = true
+[ics]
+kind = "cold_sphere"
+particles = 4000
+[stars]
+kind = "list"
+masses = [0.1]
+positions = [[0.0, 0.0, 0.0]]
+[sinks]
+enabled = true
+radius = 0.1
+accretion = "all"
+"#;
+
+/// The time a shell starting at rest at radius r0 of the uniform cold sphere (M = R = G = 1)
+/// around a central point mass `m_sink` takes to fall to `r_acc`: the radial Kepler
+/// (cycloid) solution r = r0 cos^2(eta), t = sqrt(r0^3 / (2 G m)) (eta + sin eta cos eta),
+/// with the mass m = m_sink + r0^3 inside the shell, which stays constant as long as no shells
+/// cross (the arrival time grows with r0).
+fn arrival_time(r0: f64, r_acc: f64, m_sink: f64) -> f64 {
+    let m = m_sink + r0.powi(3);
+    let eta = (r_acc / r0).sqrt().acos();
+    (r0.powi(3) / (2.0 * m)).sqrt() * (eta + eta.sin() * eta.cos())
+}
+
+/// The gas mass inside the sink by time t: that of the shells arrived, r0^3 for the shell
+/// r0 arriving at t.
+fn accreted_exact(t: f64, r_acc: f64, m_sink: f64) -> f64 {
+    let (mut lo, mut hi) = (r_acc, 1.0);
+    if arrival_time(hi, r_acc, m_sink) <= t {
+        return 1.0;
+    }
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if arrival_time(mid, r_acc, m_sink) < t {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo.powi(3)
+}
+
+fn sink_mass(sim: &dyn DynSimulation<3>) -> f64 {
+    sim.stars().unwrap().mass[0]
+}
+
+/// A pressureless (viscosity off) sphere of 4000 particles falling onto a sink of mass 0.1 and
+/// radius 0.2: the accreted gas mass follows the shells' arrival within 0.03 of the sphere's
+/// mass (0.208, 0.389, 0.575, 0.772 against 0.2, 0.4, 0.6, 0.8). With the artificial
+/// viscosity on (alpha = 1, which acts on every converging pair of a collapse) it lags by up to
+/// 0.12 at 4000 particles and 0.04 at 16000; with radius 0.1 (under the particles' initial
+/// kernel support, 0.24, which softens the sink's pull on them) by up to 0.19.
+#[test]
+fn cold_sphere_accretes_onto_a_central_sink_at_the_free_fall_rate() {
+    let sets = ["sinks.radius=0.2", "viscosity.form=\"none\""];
+    let (params, _) = common::params("sinks-accretion", COLD_SPHERE_WITH_SINK, &sets);
+    let r_acc = params.sinks.radius.unwrap();
+    let mut sim = simulation::build::<3>(params, Start::Fresh).unwrap();
+    let m_sink = 0.1;
+    let n0 = sim.parts().len();
+    // The sphere's mass inside r_acc is taken at the first step.
+    let mut worst: f64 = 0.0;
+    let mut report = Vec::new();
+    for fraction in [0.2, 0.4, 0.6, 0.8] {
+        // The time the exact solution has accreted this fraction.
+        let (mut lo, mut hi) = (0.0, 2.0);
+        for _ in 0..100 {
+            let mid = 0.5 * (lo + hi);
+            if accreted_exact(mid, r_acc, m_sink) < fraction {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let t = hi;
+        while sim.time() < t * (1.0 - 1e-12) {
+            let dt = sim.timestep().min(t - sim.time());
+            sim.advance(dt).unwrap();
+        }
+        let measured = sink_mass(sim.as_ref()) - m_sink;
+        worst = worst.max((measured - fraction).abs());
+        report.push(format!("t = {t:.4}: {measured:.4} (exact {fraction})"));
+    }
+    println!(
+        "cold sphere onto a sink: accreted gas mass {}; {} of {n0} gas particles left",
+        report.join(", "),
+        sim.parts().len()
+    );
+    assert!(
+        worst < 0.05,
+        "accreted mass off by {worst:.3} of the sphere"
+    );
+}
+
+/// Mass, momentum and angular momentum summed over gas and stars (with the sinks' spin).
+fn totals(sim: &dyn DynSimulation<3>) -> (f64, [f64; 3], [f64; 3]) {
+    let c = sim.conserved();
+    (c.mass, c.momentum, c.angular_momentum)
+}
+
+fn norm(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+fn diff(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// A moving, off-centre sink accreting from the collapsing sphere: with direct-summation
+/// gravity every force is a central pair force and the KDK leapfrog conserves momentum and
+/// angular momentum exactly, so whatever changes comes from the accretion itself.
+#[test]
+fn accretion_conserves_mass_momentum_and_angular_momentum() {
+    let sets = [
+        "ics.particles=1000",
+        "gravity.method=\"direct\"",
+        "stars.masses=[0.05]",
+        "stars.positions=[[0.1, 0.0, 0.0]]",
+        "stars.velocities=[[0.0, 0.3, 0.0]]",
+    ];
+    let (params, _) = common::params("sinks-conservation", COLD_SPHERE_WITH_SINK, &sets);
+    let mut sim = simulation::build::<3>(params, Start::Fresh).unwrap();
+    let n0 = sim.parts().len();
+    let (m0, p0, l0) = totals(sim.as_ref());
+    let scale_p: f64 = 0.05 * 0.3;
+    while sim.time() < 1.0 {
+        let dt = sim.timestep().min(1.0 - sim.time());
+        sim.advance(dt).unwrap();
+    }
+    let (m1, p1, l1) = totals(sim.as_ref());
+    let taken = n0 - sim.parts().len();
+    let (dm, dp, dl) = (
+        (m1 - m0).abs() / m0,
+        norm(diff(p1, p0)) / scale_p,
+        norm(diff(l1, l0)) / norm(l0),
+    );
+    let spin = sim.stars().unwrap().spin[0];
+    println!(
+        "accretion: {taken} of {n0} gas particles taken in; relative changes: mass {dm:.2e}, \
+         momentum {dp:.2e}, angular momentum {dl:.2e}; sink spin {spin:?}"
+    );
+    assert!(taken > n0 / 10, "only {taken} accreted");
+    assert!(
+        dm < 1e-12 && dp < 1e-10 && dl < 1e-10,
+        "{dm:.2e} {dp:.2e} {dl:.2e}"
+    );
+}
+
+/// The cold sphere without a sink: its density rises homologously, rho(t) = rho_0 (R / r)^3
+/// with r = R cos^2(eta), t = t_ff (eta + sin eta cos eta) / (pi / 2), highest at the centre in
+/// SPH (the edge is smoothed), so the first sink forms there, when the central density passes
+/// `rho_sink`; formation conserves mass, momentum and angular momentum. Pressureless again:
+/// with the artificial viscosity on, its heating of the converging centre (u ~ 1.5 there by
+/// t = 1.07, from 1e-6) makes every group fail the bound test and no sink forms.
+#[test]
+fn a_sink_forms_at_the_centre_when_the_collapse_passes_rho_sink() {
+    let rho_sink = 100.0 * 3.0 / (4.0 * std::f64::consts::PI);
+    let sets = [
+        "stars.kind=\"none\"",
+        "sinks.accretion=\"bound\"",
+        "gravity.method=\"direct\"",
+        "ics.particles=2000",
+        "viscosity.form=\"none\"",
+    ];
+    let text = COLD_SPHERE_WITH_SINK.replace("radius = 0.1\n", &format!("rho_sink = {rho_sink}\n"));
+    let (params, _) = common::params("sinks-formation", &text, &sets);
+    let mut sim = simulation::build::<3>(params, Start::Fresh).unwrap();
+    let (m0, p0, l0) = totals(sim.as_ref());
+    let t_ff = std::f64::consts::FRAC_PI_2 / 2f64.sqrt();
+    while sim.stars().unwrap().is_empty() {
+        assert!(sim.time() < t_ff, "no sink by the free-fall time");
+        let dt = sim.timestep();
+        sim.advance(dt).unwrap();
+    }
+    let t_form = sim.time();
+    // Homologous collapse to rho_sink = 100 rho_0: r/R = 100^(-1/3).
+    let eta = (100f64.powf(-1.0 / 3.0)).sqrt().acos();
+    let t_exact = t_ff * (eta + eta.sin() * eta.cos()) / std::f64::consts::FRAC_PI_2;
+    let s = sim.stars().unwrap();
+    let (m1, p1, l1) = totals(sim.as_ref());
+    let at = s.pos[0].norm();
+    println!(
+        "formation: {} sink(s) at t = {t_form:.4} (homologous collapse reaches rho_sink at \
+         {t_exact:.4}), first at r = {at:.3e}, mass {:.4}, radius {:.3e}; changes: mass \
+         {:.2e}, momentum {:.2e}, angular momentum {:.2e}",
+        s.len(),
+        s.mass[0],
+        s.radius[0],
+        (m1 - m0).abs(),
+        norm(diff(p1, p0)),
+        norm(diff(l1, l0))
+    );
+    assert!(
+        (t_form - t_exact).abs() < 0.02 * t_exact,
+        "formed at {t_form}"
+    );
+    assert!(at < 0.05, "first sink at r = {at}");
+    assert!((m1 - m0).abs() < 1e-12 && norm(diff(p1, p0)) < 1e-12 && norm(diff(l1, l0)) < 1e-12);
+}
+
+struct StopAfter(u64, u64);
+
+impl simulation::Monitor for StopAfter {
+    fn log(&mut self, _: &str) {}
+    fn step(&mut self, r: &simulation::StepReport) {
+        self.1 = r.step;
+    }
+    fn stop_requested(&mut self) -> bool {
+        self.1 == self.0
+    }
+}
+
+/// Accretion across a restart: the run stopped while the sink is accreting and continued from
+/// its checkpoint writes the same `conserved.csv` and the same sink, bit for bit.
+#[test]
+fn restart_while_accreting_is_exact() {
+    let sets = [
+        "ics.particles=1000",
+        "sinks.radius=0.3",
+        "simulation.t_end=0.5",
+        "output.snapshot_dt=0.25",
+    ];
+    let (whole_params, whole_dir) =
+        common::params("sinks-restart-whole", COLD_SPHERE_WITH_SINK, &sets);
+    let whole = simulation::run(whole_params, &mut simulation::Silent).unwrap();
+    let (cut_params, cut_dir) = common::params("sinks-restart-cut", COLD_SPHERE_WITH_SINK, &sets);
+    let first = simulation::run(cut_params, &mut StopAfter(whole.steps / 2, 0)).unwrap();
+    assert!(first.stopped_at.is_some());
+    let rest = simulation::restart(&cut_dir, &[], &mut simulation::Silent).unwrap();
+    assert_eq!(rest.steps, whole.steps);
+    let log = |d: &std::path::Path| std::fs::read(d.join("conserved.csv")).unwrap();
+    assert!(log(&whole_dir) == log(&cut_dir), "conserved.csv differs");
+    let read = |p: &std::path::Path, name: &str| -> Vec<u64> {
+        let f = hdf5_metno::File::open(p).unwrap();
+        let v: Vec<f64> = f.dataset(name).unwrap().read_raw().unwrap();
+        v.iter().map(|x| x.to_bits()).collect()
+    };
+    let (a, b) = (
+        whole.snapshots.last().unwrap(),
+        rest.snapshots.last().unwrap(),
+    );
+    for name in [
+        "Masses",
+        "Coordinates",
+        "Velocities",
+        "Spin",
+        "AccretedMass",
+    ] {
+        let path = format!("PartType5/{name}");
+        assert_eq!(read(a, &path), read(b, &path), "{name} differs");
+    }
+    let accreted = read(a, "PartType5/AccretedMass");
+    println!(
+        "restart while accreting: {} steps, sink accreted {:.4}",
+        whole.steps,
+        f64::from_bits(accreted[0])
+    );
+    assert!(
+        f64::from_bits(accreted[0]) > 0.01,
+        "the sink accretes in this run"
+    );
+}
