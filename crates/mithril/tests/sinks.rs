@@ -246,6 +246,15 @@ fn restart_while_accreting_is_exact() {
     assert_eq!(rest.steps, whole.steps);
     let log = |d: &std::path::Path| std::fs::read(d.join("conserved.csv")).unwrap();
     assert!(log(&whole_dir) == log(&cut_dir), "conserved.csv differs");
+    let sinks_csv = |d: &std::path::Path| std::fs::read_to_string(d.join("sinks.csv")).unwrap();
+    assert!(
+        sinks_csv(&whole_dir) == sinks_csv(&cut_dir),
+        "sinks.csv differs"
+    );
+    // One row per conserved.csv row (one sink): the header, the start and every step.
+    let text = sinks_csv(&whole_dir);
+    assert_eq!(text.lines().count() as u64, whole.steps + 2);
+    assert!(text.starts_with("time,step,id,mass,"));
     let read = |p: &std::path::Path, name: &str| -> Vec<u64> {
         let f = hdf5_metno::File::open(p).unwrap();
         let v: Vec<f64> = f.dataset(name).unwrap().read_raw().unwrap();

@@ -4,6 +4,7 @@ pub mod checkpoint;
 pub mod conserved;
 pub mod output_dir;
 pub mod provenance;
+pub mod rows;
 pub mod snapshot;
 pub mod timings;
 

@@ -166,6 +166,14 @@ pub trait PhysicsModule<const D: usize>: Send + Sync {
         Vec::new()
     }
 
+    /// A CSV time series of this module, `<stem>.csv` in the output folder: (stem, header).
+    fn log_columns(&self) -> Option<(&'static str, &'static str)> {
+        None
+    }
+
+    /// Its rows for the current state, appended whenever `conserved.csv` gets a row.
+    fn log_rows(&self, _time: f64, _step: u64, _out: &mut Vec<String>) {}
+
     /// A line on the work of the last evaluation, for logs and benchmarks.
     fn report(&self) -> String {
         String::new()

@@ -269,6 +269,42 @@ impl<const D: usize> PhysicsModule<D> for StarsModule<D> {
         }
     }
 
+    /// `sinks.csv` (with `[sinks]`) or `stars.csv`: one row per star and `conserved.csv` row.
+    fn log_columns(&self) -> Option<(&'static str, &'static str)> {
+        let stem = if self.sinks.enabled { "sinks" } else { "stars" };
+        Some((
+            stem,
+            "time,step,id,mass,x,y,z,vx,vy,vz,spin_x,spin_y,spin_z,radius,formation_time,\
+             accreted_mass,accretion_rate",
+        ))
+    }
+
+    fn log_rows(&self, time: f64, step: u64, out: &mut Vec<String>) {
+        let s = &self.stars;
+        for i in 0..s.len() {
+            let (x, v, l) = (s.pos[i].to_3d(), s.vel[i].to_3d(), s.spin[i].to_3d());
+            out.push(format!(
+                "{time:.16e},{step},{},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},\
+                 {:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e}",
+                s.id[i],
+                s.mass[i],
+                x[0],
+                x[1],
+                x[2],
+                v[0],
+                v[1],
+                v[2],
+                l[0],
+                l[1],
+                l[2],
+                s.radius[i],
+                s.formation_time[i],
+                s.accreted_mass[i],
+                s.accretion_rate[i]
+            ));
+        }
+    }
+
     fn snapshot_group(&self) -> Option<ParticleGroup<'_, D>> {
         Some(ParticleGroup {
             gadget_type: if self.sinks.enabled {

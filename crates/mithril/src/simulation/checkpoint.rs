@@ -222,6 +222,11 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         for m in &self.modules {
             m.checkpoint(&mut w)?;
         }
+        let mut lengths = Vec::new();
+        self.flush_module_logs(Some(&mut lengths))?;
+        for (key, len) in &lengths {
+            w.u64(key, *len)?;
+        }
         let path = w.finish()?;
         self.checkpoints.written = k + 1;
         self.checkpoints.last_wall = Instant::now();
@@ -266,6 +271,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         for m in &mut sim.modules {
             m.restore(ckpt)?;
         }
+        sim.open_module_logs(Some(ckpt))?;
         sim.timings = timings;
         sim.time = ckpt.f64("time")?;
         sim.start_time = if ckpt.has("start_time") {

@@ -119,6 +119,8 @@ pub struct Simulation<const D: usize, S: Hydrodynamics<D>> {
     /// Step at which the last snapshot was written (the final one is not written twice).
     last_snapshot_step: Option<u64>,
     log: ConservedLog,
+    /// The modules' own CSV files (`PhysicsModule::log_columns`), one entry per module.
+    module_logs: Vec<Option<crate::io::rows::RowLog>>,
     /// `timings.csv`: wall time per phase.
     timings: TimingsLog,
     density_sums: Vec<DensitySums<D>>,
@@ -378,6 +380,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         let timings = TimingsLog::create(&timings_path, params.output.timings_every)
             .map_err(io_err(format!("cannot create {}", timings_path.display())))?;
         let mut sim = Self::assemble(params, scheme, parts, boundary, out_dir, log)?;
+        sim.open_module_logs(None)?;
         sim.timings = timings;
         sim.time = start;
         sim.start_time = start;
@@ -432,6 +435,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             next_snapshot: 0,
             last_snapshot_step: None,
             log,
+            module_logs: Vec::new(),
             timings: TimingsLog::disabled(),
             density_sums: Vec::new(),
             density_weights: Vec::new(),
@@ -1053,6 +1057,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         self.log
             .flush()
             .map_err(io_err("cannot write conserved.csv".into()))?;
+        self.flush_module_logs(None)?;
         self.timings
             .write_row(self.step, self.time)
             .and_then(|()| self.timings.flush())
@@ -1088,12 +1093,69 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     fn log_row(&mut self, dt: f64) -> Result<()> {
         let clock = Instant::now();
         let c = self.conserved();
-        let res = self
+        let mut res = self
             .log
             .row(self.time, self.step, dt, &c)
             .map_err(io_err("cannot write conserved.csv".into()));
+        let mut rows = Vec::new();
+        for (m, log) in self.modules.iter().zip(&mut self.module_logs) {
+            let Some(log) = log else { continue };
+            rows.clear();
+            m.log_rows(self.time, self.step, &mut rows);
+            for r in &rows {
+                if res.is_ok() {
+                    res = log
+                        .row(r)
+                        .map_err(io_err(format!("cannot write the {} log", m.name())));
+                }
+            }
+        }
         self.timings.add(Phase::Io, clock);
         res
+    }
+
+    /// Creates the modules' CSV files, or with `resume` re-opens them cut back to the lengths
+    /// the checkpoint recorded.
+    pub(crate) fn open_module_logs(
+        &mut self,
+        resume: Option<&crate::io::checkpoint::Checkpoint>,
+    ) -> Result<()> {
+        use crate::io::rows::RowLog;
+        self.module_logs.clear();
+        for m in &self.modules {
+            let Some((stem, header)) = m.log_columns() else {
+                self.module_logs.push(None);
+                continue;
+            };
+            let path = self.out_dir.join(format!("{stem}.csv"));
+            let key = format!("{stem}_csv_len");
+            let log = match resume {
+                Some(ckpt) if ckpt.has(&key) => RowLog::resume(&path, ckpt.u64(&key)?),
+                _ => RowLog::create(&path, header),
+            }
+            .map_err(io_err(format!("cannot open {}", path.display())))?;
+            self.module_logs.push(Some(log));
+        }
+        Ok(())
+    }
+
+    /// Flushes the modules' CSV files; with `lengths`, records where each now ends.
+    pub(crate) fn flush_module_logs(
+        &mut self,
+        mut lengths: Option<&mut Vec<(String, u64)>>,
+    ) -> Result<()> {
+        for (m, log) in self.modules.iter().zip(&mut self.module_logs) {
+            let (Some(log), Some((stem, _))) = (log, m.log_columns()) else {
+                continue;
+            };
+            let len = log
+                .flushed_len()
+                .map_err(io_err(format!("cannot write {stem}.csv")))?;
+            if let Some(l) = lengths.as_deref_mut() {
+                l.push((format!("{stem}_csv_len"), len));
+            }
+        }
+        Ok(())
     }
 
     fn write_due_snapshot(&mut self) -> Result<()> {
@@ -1134,6 +1196,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         self.log
             .flush()
             .map_err(io_err("cannot write conserved.csv".into()))?;
+        self.flush_module_logs(None)?;
         self.timings
             .flush()
             .map_err(io_err("cannot write timings.csv".into()))?;
