@@ -197,24 +197,26 @@ impl Parameters {
                 },
             )?;
         }
-        if !(self.stars.enabled() || self.sinks.enabled) || no_gas {
+        if !(self.stars.enabled() || self.sinks.enabled) {
             return Ok(());
         }
+        // Stars have their own block steps; the driver's block-step cycle does not move them.
+        check(self.time.block_levels == 1, "time.block_levels", || {
+            format!(
+                "runs with stars take the global gas timestep (time.block_levels = 1; the stars \
+                 have block steps of their own), got {}",
+                self.time.block_levels
+            )
+        })?;
         check(
-            self.time.integrator == time::IntegratorKind::LeapfrogKdk,
+            no_gas || self.time.integrator == time::IntegratorKind::LeapfrogKdk,
             "time.integrator",
             || {
                 "stars with gas need time.integrator = \"leapfrog_kdk\" (the star-gas coupling \
                  is a kick-drift-kick splitting)"
                     .into()
             },
-        )?;
-        check(self.time.block_levels == 1, "time.block_levels", || {
-            format!(
-                "stars with gas need the global timestep (time.block_levels = 1) for now, got {}",
-                self.time.block_levels
-            )
-        })
+        )
     }
 
     /// Fills in what other sections imply: G from `[units]` unless `gravity.constant` is set.

@@ -170,3 +170,44 @@ fn star_orbits_a_gas_polytrope_and_momentum_is_exchanged_exactly() {
         "the star is {back:.3e} from its start after one period"
     );
 }
+
+/// What stars and sinks cannot be combined with is refused with the key named.
+#[test]
+fn unsupported_combinations_name_the_key() {
+    use mithril::parameters::Parameters;
+    let err = |text: &str, sets: &[&str]| -> String {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        Parameters::from_toml_str(text, "run.toml", &sets)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default()
+    };
+    let cases: [(&str, &[&str], &str); 6] = [
+        (BINARY, &["time.block_levels=4"], "time.block_levels"),
+        (BINARY, &["stars.kind=\"none\""], "ics.kind"),
+        (BINARY, &["stars.eccentricity=1.0"], "stars.eccentricity"),
+        (
+            BINARY,
+            &["stars.kind=\"figure_eight\"", "units.system=\"cgs\""],
+            "stars.kind",
+        ),
+        (
+            POLYTROPE_AND_STAR,
+            &["time.integrator=\"rk2\""],
+            "time.integrator",
+        ),
+        (
+            POLYTROPE_AND_STAR,
+            &["stars.kind=\"list\"", "stars.positions=[]"],
+            "stars.positions",
+        ),
+    ];
+    for (text, sets, key) in cases {
+        let e = err(text, sets);
+        println!("{sets:?}: {e}");
+        assert!(
+            e.contains(key),
+            "{sets:?} should be refused naming {key}: {e:?}"
+        );
+    }
+}
