@@ -42,9 +42,13 @@ impl SelfGravity<PlummerLaw> {
     }
 }
 
-impl<const D: usize, L: PairLaw + Send> PhysicsModule<D> for SelfGravity<L> {
+impl<const D: usize, L: PairLaw + Send + 'static> PhysicsModule<D> for SelfGravity<L> {
     fn name(&self) -> &'static str {
         "self-gravity"
+    }
+
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
     }
 
     fn density_sum(&self) -> Option<&SampledFunction> {

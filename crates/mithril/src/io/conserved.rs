@@ -1,10 +1,9 @@
 //! `conserved.csv`: one row per step with the global conserved quantities, so energy and
 //! momentum conservation can be checked (and plotted) after any run.
 
-use std::fs::File;
-use std::io::{BufWriter, Seek, Write};
 use std::path::Path;
 
+use super::rows::RowLog;
 use crate::math::Vector;
 use crate::particles::Particles;
 
@@ -46,25 +45,26 @@ impl Conserved {
     }
 }
 
+/// `conserved.csv`: one row per logged step (a `RowLog`, so whole rows only and cut back to
+/// its checkpoint on a restart).
 pub struct ConservedLog {
-    out: BufWriter<File>,
+    out: RowLog,
 }
 
 impl ConservedLog {
     pub fn create(path: &Path) -> std::io::Result<Self> {
-        let mut out = BufWriter::new(File::create(path)?);
-        writeln!(
-            out,
-            "time,step,dt,kinetic,thermal,potential,total,px,py,pz,lx,ly,lz"
-        )?;
-        Ok(Self { out })
+        Ok(Self {
+            out: RowLog::create(
+                path,
+                "time,step,dt,kinetic,thermal,potential,total,px,py,pz,lx,ly,lz",
+            )?,
+        })
     }
 
-    /// Appends one row. The row goes to the buffer in one piece, so the file only ever holds
-    /// whole rows: a run killed between flushes leaves no torn last line.
+    /// Appends one row.
     pub fn row(&mut self, time: f64, step: u64, dt: f64, c: &Conserved) -> std::io::Result<()> {
         let line = format!(
-            "{time:.16e},{step},{dt:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e}\n",
+            "{time:.16e},{step},{dt:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e},{:.16e}",
             c.kinetic,
             c.thermal,
             c.potential,
@@ -76,7 +76,7 @@ impl ConservedLog {
             c.angular_momentum[1],
             c.angular_momentum[2],
         );
-        self.out.write_all(line.as_bytes())
+        self.out.row(&line)
     }
 
     pub fn flush(&mut self) -> std::io::Result<()> {
@@ -85,27 +85,14 @@ impl ConservedLog {
 
     /// Flushes and returns the file's length: the point a restart truncates back to.
     pub fn flushed_len(&mut self) -> std::io::Result<u64> {
-        self.out.flush()?;
-        self.out.get_mut().stream_position()
+        self.out.flushed_len()
     }
 
     /// Re-opens the log of an interrupted run, cut back to `len` bytes (the rows up to its
     /// checkpoint), for appending.
     pub fn resume(path: &Path, len: u64) -> std::io::Result<Self> {
-        let mut file = std::fs::OpenOptions::new().write(true).open(path)?;
-        if file.metadata()?.len() < len {
-            return Err(std::io::Error::new(
-                std::io::ErrorKind::UnexpectedEof,
-                format!(
-                    "{} is shorter than the checkpoint recorded ({len} bytes)",
-                    path.display()
-                ),
-            ));
-        }
-        file.set_len(len)?;
-        file.seek(std::io::SeekFrom::End(0))?;
         Ok(Self {
-            out: BufWriter::new(file),
+            out: RowLog::resume(path, len)?,
         })
     }
 }

@@ -1,5 +1,5 @@
-//! A CSV time series a module keeps beside `conserved.csv` (`sinks.csv`): whole rows only,
-//! flushed with the conserved log, and cut back to its checkpoint on a restart.
+//! A CSV time series (`conserved.csv`, a module's `sinks.csv`): whole rows only, so a run
+//! killed between flushes leaves no torn line, and cut back to its checkpoint on a restart.
 
 use std::fs::File;
 use std::io::{BufWriter, Seek, Write};

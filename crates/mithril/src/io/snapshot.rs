@@ -14,7 +14,11 @@
 //!   below 3D), `Masses`, `ParticleIDs` (u64), `SmoothingLength`, `Density`, `InternalEnergy`,
 //!   `Pressure`, `SoundSpeed`, `Potential`, `ViscosityAlpha`, `GradhOmega`, `VelocityDivergence`,
 //!   `InternalEnergyRate`, `VelocityCurl` (|curl v|) and `VelocityDivergenceRate`
-//!   (d(div v)/dt) (N doubles each).
+//!   (d(div v)/dt) (N doubles each). Collisionless bodies are `/PartType1`, without the gas
+//!   properties.
+//! * `/PartType4` (stars, `nbody`) or `/PartType5` (with sinks) — a module's own particles
+//!   (`ParticleGroup`), every field its set declares with a snapshot name. A run of stars alone
+//!   writes no `PartType0`.
 //! * `/Parameters` — one attribute per resolved run parameter keyed by its dotted path
 //!   (`hydro.eta`): numbers as scalars, booleans as 0/1 ints, strings as fixed-length strings,
 //!   numeric arrays as 1D arrays, anything else (string arrays, arrays of tables) as its TOML text;

@@ -88,6 +88,10 @@ pub trait PhysicsModule<const D: usize>: Send + Sync {
     /// Short name for logs.
     fn name(&self) -> &'static str;
 
+    /// The module as `Any`, so that the driver can hand out a module's own state (the stars)
+    /// without this layer knowing its type.
+    fn as_any(&self) -> &dyn std::any::Any;
+
     /// A per-neighbour function for the density pass (at most one module asks).
     fn density_sum(&self) -> Option<&SampledFunction> {
         None
@@ -137,11 +141,6 @@ pub trait PhysicsModule<const D: usize>: Send + Sync {
 
     /// The module's own particles, written to snapshots as their own `PartType<N>` group.
     fn snapshot_group(&self) -> Option<ParticleGroup<'_, D>> {
-        None
-    }
-
-    /// The stars, if this module holds them.
-    fn stars(&self) -> Option<&crate::nbody::Stars<D>> {
         None
     }
 

@@ -135,6 +135,10 @@ impl<const D: usize> PhysicsModule<D> for StarsModule<D> {
         "stars"
     }
 
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+
     /// The stars' gravity on the active gas particles, and the gas's on every star.
     fn forces(&mut self, ctx: ForceContext<'_, D>) -> Result<()> {
         let g = self.hermite.g;
@@ -314,10 +318,6 @@ impl<const D: usize> PhysicsModule<D> for StarsModule<D> {
             },
             set: &self.stars,
         })
-    }
-
-    fn stars(&self) -> Option<&Stars<D>> {
-        Some(&self.stars)
     }
 
     fn extent(&self) -> Option<(Vector<D>, Vector<D>)> {

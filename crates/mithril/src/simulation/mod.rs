@@ -226,7 +226,11 @@ impl<const D: usize, S: Hydrodynamics<D>> DynSimulation<D> for Simulation<D, S> 
         Simulation::conserved(self)
     }
     fn stars(&self) -> Option<&crate::nbody::Stars<D>> {
-        self.modules.iter().find_map(|m| m.stars())
+        self.modules.iter().find_map(|m| {
+            m.as_any()
+                .downcast_ref::<crate::nbody::module::StarsModule<D>>()
+                .map(|s| &s.stars)
+        })
     }
 }
 
