@@ -214,18 +214,6 @@ fn a_sink_forms_at_the_centre_when_the_collapse_passes_rho_sink() {
     assert!((m1 - m0).abs() < 1e-12 && norm(diff(p1, p0)) < 1e-12 && norm(diff(l1, l0)) < 1e-12);
 }
 
-struct StopAfter(u64, u64);
-
-impl simulation::Monitor for StopAfter {
-    fn log(&mut self, _: &str) {}
-    fn step(&mut self, r: &simulation::StepReport) {
-        self.1 = r.step;
-    }
-    fn stop_requested(&mut self) -> bool {
-        self.1 == self.0
-    }
-}
-
 /// Accretion across a restart: the run stopped while the sink is accreting and continued from
 /// its checkpoint writes the same `conserved.csv` and the same sink, bit for bit.
 #[test]
@@ -240,7 +228,7 @@ fn restart_while_accreting_is_exact() {
         common::params("sinks-restart-whole", COLD_SPHERE_WITH_SINK, &sets);
     let whole = simulation::run(whole_params, &mut simulation::Silent).unwrap();
     let (cut_params, cut_dir) = common::params("sinks-restart-cut", COLD_SPHERE_WITH_SINK, &sets);
-    let first = simulation::run(cut_params, &mut StopAfter(whole.steps / 2, 0)).unwrap();
+    let first = simulation::run(cut_params, &mut common::StopAfter(whole.steps / 2, 0)).unwrap();
     assert!(first.stopped_at.is_some());
     let rest = simulation::restart(&cut_dir, &[], &mut simulation::Silent).unwrap();
     assert_eq!(rest.steps, whole.steps);

@@ -6,7 +6,7 @@ mod common;
 use std::path::Path;
 
 use hdf5_metno as hdf5;
-use mithril::simulation::{self, Monitor, Silent, StepReport};
+use mithril::simulation::{self, Silent};
 
 const BINARY: &str = include_str!("../../../examples/binary_hermite.toml");
 
@@ -59,18 +59,6 @@ fn hermite_binary_example_conserves_energy_and_writes_part_type_4() {
     assert!(offset < 1e-5 * 1.9, "offset {offset:.3e}");
 }
 
-struct StopAfter(u64, u64);
-
-impl Monitor for StopAfter {
-    fn log(&mut self, _: &str) {}
-    fn step(&mut self, r: &StepReport) {
-        self.1 = r.step;
-    }
-    fn stop_requested(&mut self) -> bool {
-        self.1 == self.0
-    }
-}
-
 /// A run with stars stopped mid-way and continued from its checkpoint ends bit for bit where
 /// the uninterrupted run does.
 #[test]
@@ -79,7 +67,7 @@ fn restart_with_stars_is_exact() {
     let (whole_params, whole_dir) = common::params("stars-restart-whole", BINARY, &sets);
     let whole = simulation::run(whole_params, &mut Silent).unwrap();
     let (cut_params, cut_dir) = common::params("stars-restart-cut", BINARY, &sets);
-    let first = simulation::run(cut_params, &mut StopAfter(7, 0)).unwrap();
+    let first = simulation::run(cut_params, &mut common::StopAfter(7, 0)).unwrap();
     assert!(first.stopped_at.is_some());
     let rest = simulation::restart(&cut_dir, &[], &mut Silent).unwrap();
     assert_eq!(rest.steps, whole.steps);

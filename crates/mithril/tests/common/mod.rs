@@ -158,3 +158,17 @@ pub fn soundwave_l1<const D: usize, S: Hydrodynamics<D>>(sim: &Simulation<D, S>)
         / p.len() as f64;
     l1 / (wave.sound_speed * wave.amplitude)
 }
+
+/// A monitor that asks the run to stop after step `.0` (what the command line does on SIGINT
+/// or SIGTERM); `.1` is the last step seen.
+pub struct StopAfter(pub u64, pub u64);
+
+impl mithril::simulation::Monitor for StopAfter {
+    fn log(&mut self, _: &str) {}
+    fn step(&mut self, r: &mithril::simulation::StepReport) {
+        self.1 = r.step;
+    }
+    fn stop_requested(&mut self) -> bool {
+        self.1 == self.0
+    }
+}
