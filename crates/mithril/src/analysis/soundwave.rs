@@ -54,6 +54,22 @@ impl SoundWave {
         let c2 = self.sound_speed * self.sound_speed;
         self.density * c2 * (1.0 / self.gamma + self.delta(x, t))
     }
+
+    /// The mean of abs(v_x - c delta) over particles at positions `pos` with velocities `vel`
+    /// at time t, in units of the velocity amplitude c A.
+    pub fn l1_velocity<const D: usize>(
+        &self,
+        pos: &[crate::math::Vector<D>],
+        vel: &[crate::math::Vector<D>],
+        t: f64,
+    ) -> f64 {
+        let sum: f64 = pos
+            .iter()
+            .zip(vel)
+            .map(|(x, v)| (v[0] - self.velocity_at(x[0], t)).abs())
+            .sum();
+        sum / pos.len() as f64 / (self.sound_speed * self.amplitude)
+    }
 }
 
 #[cfg(test)]

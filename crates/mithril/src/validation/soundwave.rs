@@ -39,10 +39,7 @@ const WAVE: SoundWave = SoundWave {
 /// L1(v_x) against the linear solution, in units of the velocity amplitude c A.
 fn l1(sim: &Sim<1>) -> f64 {
     let p = sim.parts();
-    let sum: f64 = (0..p.len())
-        .map(|i| (p.vel[i][0] - WAVE.velocity_at(p.pos[i][0], sim.time())).abs())
-        .sum();
-    sum / p.len() as f64 / (WAVE.sound_speed * WAVE.amplitude)
+    WAVE.l1_velocity(&p.pos, &p.vel, sim.time())
 }
 
 /// L1(v)/(cA) <= 2e-2 at 64 particles per wavelength, and it falls at least 3x from 32 to 64

@@ -151,12 +151,7 @@ pub fn soundwave_l1<const D: usize, S: Hydrodynamics<D>>(sim: &Simulation<D, S>)
         x0: 0.0,
         gamma: 5.0 / 3.0,
     };
-    let p = &sim.parts;
-    let l1: f64 = (0..p.len())
-        .map(|i| (p.vel[i][0] - wave.velocity_at(p.pos[i][0], sim.time)).abs())
-        .sum::<f64>()
-        / p.len() as f64;
-    l1 / (wave.sound_speed * wave.amplitude)
+    wave.l1_velocity(&sim.parts.pos, &sim.parts.vel, sim.time)
 }
 
 /// A monitor that asks the run to stop after step `.0` (what the command line does on SIGINT
