@@ -797,16 +797,17 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         if self.step % self.params.tree.rebuild_every == 0 {
             self.rebuild_tree();
         }
-        let (time, step) = (self.time, self.step);
-        let mut failed = None;
-        for m in self.modules.iter_mut().filter(|_| !self.relaxing) {
-            if let Err(e) = m.start_step(&self.parts, time, step, dt) {
-                failed = Some(e);
-                break;
+        // During relaxation the modules' own particles (stars) stay where they are.
+        let moving = !self.relaxing;
+        if moving {
+            let (time, step) = (self.time, self.step);
+            let started: Result<()> = self
+                .modules
+                .iter_mut()
+                .try_for_each(|m| m.start_step(&self.parts, time, step, dt));
+            if let Err(e) = started {
+                return Err(self.with_diagnostic(e));
             }
-        }
-        if let Some(e) = failed {
-            return Err(self.with_diagnostic(e));
         }
         match self.params.time.integrator {
             IntegratorKind::LeapfrogKdk => self.step_leapfrog_kdk(dt)?,
@@ -814,13 +815,15 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             IntegratorKind::Rk2 => self.step_rk2(dt)?,
             IntegratorKind::PredictorCorrector => self.step_predictor_corrector(dt)?,
         }
-        for m in self.modules.iter_mut().filter(|_| !self.relaxing) {
-            m.finish_step(&self.parts, dt);
+        if moving {
+            for m in &mut self.modules {
+                m.finish_step(&self.parts, dt);
+            }
         }
         for i in 0..self.parts.len() {
             self.end_of_step(i, dt);
         }
-        if !self.relaxing {
+        if moving {
             self.after_step()?;
         }
         Ok(())
