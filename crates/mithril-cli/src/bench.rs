@@ -1,29 +1,38 @@
-//! `mithril bench`: particle-updates per second per thread on standard problems.
+//! `mithril bench`: particle-updates per second per thread on standard problems, with the
+//! phase breakdown of the step, printed and written to a machine-readable `bench.json`.
 //!
 //! One update is one particle's density (h-rho solve) plus its hydro force. Only the step
-//! itself is timed (tree build, density, forces, kicks and drift), not set-up or output. The
-//! last column is the fastest single step, the figure least affected by other load on a shared
-//! machine.
+//! itself is timed (tree build, density, forces, kicks and drift), not set-up or output.
 //!
-//! The block-timestep line runs the same Sedov blast with `time.block_levels = BLOCK_LEVELS`
-//! for `steps` whole cycles (every particle synchronised at the end of each) and counts only
-//! the updates of active particles; all sub-step work (drift and prediction of every particle,
-//! tree re-stocking, the limiter's neighbour pass) is in the time. Its last column is the mean
-//! fraction of particles active per sub-step. Both lines end with the simulated time reached
-//! (from t = 0), so wall-clock per simulated time can be compared as well as updates/s.
+//! The global-timestep case runs `repeats` rounds of `steps` steps on one simulation and
+//! reports the fastest round (the figure least affected by other load on a shared machine),
+//! with the median of the rounds beside it, and the fastest round's phases: tree (build and
+//! re-stocking), density, force, gravity, and kick/drift (the rest of the step: kicks, drifts,
+//! timestep selection, bookkeeping).
+//!
+//! The block-timestep case runs the same Sedov blast with `time.block_levels = BLOCK_LEVELS`
+//! for `--block-cycles` whole cycles (every particle synchronised at the end of each), each cycle one
+//! round, and counts only the updates of active particles; all sub-step work (drift and
+//! prediction of every particle, tree re-stocking, the limiter's neighbour pass) is in the
+//! time. It also reports the mean fraction of particles active per sub-step. Both cases give
+//! the simulated time reached (from t = 0), so wall-clock per simulated time can be compared
+//! as well as updates/s.
 
+use std::path::Path;
 use std::time::Instant;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use mithril::boundary::Boundary;
 use mithril::config::Validated;
 use mithril::gravity::solver::{Gravity, PlummerLaw};
 use mithril::gravity::{Mac, Method, Order};
+use mithril::io::timings::PhaseSeconds;
 use mithril::kernel::M4;
 use mithril::math::Vector;
 use mithril::parameters::Parameters;
 use mithril::simulation::{Simulation, gradh_scheme};
 use mithril::tree::{self, TreeKind};
+use serde::Serialize;
 
 /// CPU time consumed so far by all threads of this process, in seconds, from the scheduler's
 /// per-thread run times (`/proc/self/task/*/schedstat`, nanoseconds; Linux). Unlike wall time
@@ -36,6 +45,167 @@ pub fn cpu_seconds() -> Option<f64> {
         ns += text.split_whitespace().next()?.parse::<u64>().ok()?;
     }
     Some(ns as f64 * 1e-9)
+}
+
+/// What the bench measures, as written to `bench.json`.
+#[derive(Serialize, Default)]
+pub struct Report {
+    pub version: &'static str,
+    pub threads: usize,
+    /// The processor, as the operating system names it (empty where unknown).
+    pub cpu: String,
+    pub sph: Vec<SphCase>,
+    pub block: Vec<BlockCase>,
+    pub gravity: Vec<GravityCase>,
+}
+
+/// Wall-clock seconds of the parts of a round.
+#[derive(Serialize, Clone, Copy, Default)]
+pub struct Phases {
+    pub tree: f64,
+    pub density: f64,
+    pub force: f64,
+    pub gravity: f64,
+    /// Everything else in the step: kicks, drifts, timestep selection, bookkeeping.
+    pub kick_drift: f64,
+}
+
+impl Phases {
+    /// The phases of a round of `wall` seconds whose phase clocks advanced from `a` to `b`.
+    fn between(a: &PhaseSeconds, b: &PhaseSeconds, wall: f64) -> Self {
+        let tree = b.tree - a.tree;
+        let density = b.density - a.density;
+        let force = b.force - a.force;
+        let gravity = b.gravity - a.gravity;
+        let io = b.io - a.io;
+        Self {
+            tree,
+            density,
+            force,
+            gravity,
+            kick_drift: (wall - tree - density - force - gravity - io).max(0.0),
+        }
+    }
+
+    fn line(&self, wall: f64) -> String {
+        let pc = |t: f64| 100.0 * t / wall;
+        format!(
+            "tree {:.1}%  density {:.1}%  force {:.1}%  gravity {:.1}%  kick/drift {:.1}%",
+            pc(self.tree),
+            pc(self.density),
+            pc(self.force),
+            pc(self.gravity),
+            pc(self.kick_drift)
+        )
+    }
+}
+
+/// One timed round.
+#[derive(Serialize, Clone, Copy)]
+pub struct Round {
+    pub seconds: f64,
+    pub updates: u64,
+    pub updates_per_second_per_thread: f64,
+    pub phases: Phases,
+}
+
+#[derive(Serialize)]
+pub struct SphCase {
+    pub case: String,
+    pub particles: usize,
+    pub steps_per_round: u64,
+    pub best: Round,
+    pub median_updates_per_second_per_thread: f64,
+    pub rounds: Vec<Round>,
+    pub time_reached: f64,
+}
+
+#[derive(Serialize)]
+pub struct BlockCase {
+    pub case: String,
+    pub particles: usize,
+    pub levels: u32,
+    /// The fastest whole cycle.
+    pub best: Round,
+    pub median_updates_per_second_per_thread: f64,
+    /// One round per whole cycle.
+    pub rounds: Vec<Round>,
+    pub substeps: u64,
+    /// Mean fraction of the particles active per sub-step.
+    pub active_fraction: f64,
+    pub time_reached: f64,
+}
+
+#[derive(Serialize)]
+pub struct GravityCase {
+    pub case: String,
+    pub particles: usize,
+    pub tolerance: f64,
+    pub p99_error: f64,
+    pub interactions_per_particle: f64,
+    /// The fastest of the repeats: tree build, moments and walk.
+    pub seconds: f64,
+    pub particles_per_second_per_thread: f64,
+    pub seconds_build: f64,
+    pub seconds_moments: f64,
+    pub seconds_walk: f64,
+    pub cpu_seconds: f64,
+}
+
+impl Report {
+    pub fn new() -> Self {
+        Self {
+            version: env!("CARGO_PKG_VERSION"),
+            threads: rayon::current_num_threads(),
+            cpu: cpu_model(),
+            ..Default::default()
+        }
+    }
+
+    /// Writes the report as JSON to `path`, atomically (temporary file, then rename).
+    pub fn write(&self, path: &Path) -> Result<()> {
+        let text = serde_json::to_string_pretty(self)?;
+        let tmp = path.with_extension("json.tmp");
+        std::fs::write(&tmp, text + "\n")
+            .with_context(|| format!("cannot write {}", tmp.display()))?;
+        std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
+        Ok(())
+    }
+}
+
+/// The processor's model name from `/proc/cpuinfo` (Linux), or empty.
+fn cpu_model() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|s| s.trim().to_string())
+        })
+        .unwrap_or_default()
+}
+
+/// The median of `x` (the mean of the middle two for an even count; NaN if empty).
+fn median(x: &[f64]) -> f64 {
+    let mut v = x.to_vec();
+    v.sort_by(f64::total_cmp);
+    match v.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => v[n / 2],
+        n => 0.5 * (v[n / 2 - 1] + v[n / 2]),
+    }
+}
+
+/// The fastest round (most updates per second).
+fn fastest(rounds: &[Round]) -> Round {
+    *rounds
+        .iter()
+        .max_by(|a, b| {
+            a.updates_per_second_per_thread
+                .total_cmp(&b.updates_per_second_per_thread)
+        })
+        .expect("at least one round")
 }
 
 /// A 3D Sedov blast at `n`^3 particles, as in `examples/sedov_3d.toml`.
@@ -66,42 +236,74 @@ resolution = {n}
     Ok(Parameters::from_toml_str(&text, "bench", sets)?)
 }
 
-/// Runs the benchmark cases and prints one line per case.
-pub fn run(sizes: &[usize], steps: u64) -> Result<()> {
+/// Runs the Sedov cases (global and block timesteps), prints them and adds them to `report`.
+pub fn run(
+    sizes: &[usize],
+    steps: u64,
+    repeats: usize,
+    block_cycles: u64,
+    report: &mut Report,
+) -> Result<()> {
     let threads = rayon::current_num_threads();
     println!(
-        "case                 particles  steps  seconds  updates/s/thread  best step        (threads: {threads})"
+        "case                 particles  rounds x steps  best s  updates/s/thread (best)  (median)     (threads: {threads})"
     );
     for &n in sizes {
         let dir = std::env::temp_dir().join(format!("mithril-bench-sedov-{n}"));
         let params = sedov_params(n, &dir.display().to_string(), &[])?;
         let scheme = gradh_scheme::<M4>(&params);
         let mut sim = Simulation::<3, _>::new(params, scheme)?;
-        let start_updates = sim.updates;
-        let mut secs = 0.0;
-        let mut best = f64::INFINITY;
-        for _ in 0..steps {
+        let mut rounds = Vec::with_capacity(repeats);
+        for _ in 0..repeats {
+            let updates0 = sim.updates;
+            let phases0 = sim.phase_seconds();
             let t0 = Instant::now();
-            let dt = sim.timestep();
-            sim.advance(dt)?;
-            let s = t0.elapsed().as_secs_f64();
-            secs += s;
-            best = best.min(s);
+            for _ in 0..steps {
+                let dt = sim.timestep();
+                sim.advance(dt)?;
+            }
+            let secs = t0.elapsed().as_secs_f64();
+            let updates = sim.updates - updates0;
+            rounds.push(Round {
+                seconds: secs,
+                updates,
+                updates_per_second_per_thread: updates as f64 / secs / threads as f64,
+                phases: Phases::between(&phases0, &sim.phase_seconds(), secs),
+            });
         }
-        let updates = (sim.updates - start_updates) as f64;
-        let per_thread = |s: f64, u: f64| u / s / threads as f64;
+        let best = fastest(&rounds);
+        let med = median(
+            &rounds
+                .iter()
+                .map(|r| r.updates_per_second_per_thread)
+                .collect::<Vec<_>>(),
+        );
         println!(
-            "sedov_3d {:>4}^3      {:>9}  {:>5}  {:>7.3}  {:>16.4e}  {:>16.4e}  (t = {:.3e})",
+            "sedov_3d {:>4}^3      {:>9}  {:>6} x {:<5}  {:>6.3}  {:>23.4e}  {:>10.4e}  (t = {:.3e})",
             n,
             sim.parts.len(),
+            repeats,
             steps,
-            secs,
-            per_thread(secs, updates),
-            per_thread(best, sim.parts.len() as f64),
+            best.seconds,
+            best.updates_per_second_per_thread,
+            med,
             sim.time
         );
+        println!("  best round: {}", best.phases.line(best.seconds));
+        report.sph.push(SphCase {
+            case: format!("sedov_3d_{n}"),
+            particles: sim.parts.len(),
+            steps_per_round: steps,
+            best,
+            median_updates_per_second_per_thread: med,
+            rounds,
+            time_reached: sim.time,
+        });
+        drop(sim);
         let _ = std::fs::remove_dir_all(&dir);
-        run_block(n, steps)?;
+        if block_cycles > 0 {
+            run_block(n, block_cycles, report)?;
+        }
     }
     Ok(())
 }
@@ -110,7 +312,7 @@ pub fn run(sizes: &[usize], steps: u64) -> Result<()> {
 const BLOCK_LEVELS: u32 = 8;
 
 /// The Sedov blast with block timesteps: `cycles` whole cycles, active updates only.
-fn run_block(n: usize, cycles: u64) -> Result<()> {
+fn run_block(n: usize, cycles: u64, report: &mut Report) -> Result<()> {
     let threads = rayon::current_num_threads();
     let dir = std::env::temp_dir().join(format!("mithril-bench-sedov-block-{n}"));
     let levels = format!("time.block_levels={BLOCK_LEVELS}");
@@ -118,29 +320,63 @@ fn run_block(n: usize, cycles: u64) -> Result<()> {
     let scheme = gradh_scheme::<M4>(&params);
     let mut sim = Simulation::<3, _>::new(params, scheme)?;
     let start_updates = sim.updates;
-    let (mut secs, mut substeps, mut done) = (0.0, 0u64, 0u64);
-    while done < cycles {
+    let mut rounds = Vec::with_capacity(cycles as usize);
+    let mut substeps = 0u64;
+    while (rounds.len() as u64) < cycles {
+        let updates0 = sim.updates;
+        let phases0 = sim.phase_seconds();
         let t0 = Instant::now();
-        let r = sim.block_step(f64::INFINITY, f64::INFINITY)?;
-        secs += t0.elapsed().as_secs_f64();
-        substeps += 1;
-        if r.synchronised {
-            done += 1;
+        loop {
+            let r = sim.block_step(f64::INFINITY, f64::INFINITY)?;
+            substeps += 1;
+            if r.synchronised {
+                break;
+            }
         }
+        let secs = t0.elapsed().as_secs_f64();
+        let updates = sim.updates - updates0;
+        rounds.push(Round {
+            seconds: secs,
+            updates,
+            updates_per_second_per_thread: updates as f64 / secs / threads as f64,
+            phases: Phases::between(&phases0, &sim.phase_seconds(), secs),
+        });
     }
     let updates = (sim.updates - start_updates) as f64;
+    let active_fraction = updates / (substeps as f64 * sim.parts.len() as f64);
+    let best = fastest(&rounds);
+    let med = median(
+        &rounds
+            .iter()
+            .map(|r| r.updates_per_second_per_thread)
+            .collect::<Vec<_>>(),
+    );
     println!(
-        "sedov_3d {:>4}^3 block {:>9}  {:>5}  {:>7.3}  {:>16.4e}  active {:>8.3}%  (t = {:.3e}; {} levels, {} sub-steps)",
+        "sedov_3d {:>4}^3 block {:>9}  {:>6} cycles  {:>6.3}  {:>23.4e}  {:>10.4e}  (t = {:.3e}; {} levels, {} sub-steps, {:.3}% active)",
         n,
         sim.parts.len(),
         cycles,
-        secs,
-        updates / secs / threads as f64,
-        100.0 * updates / (substeps as f64 * sim.parts.len() as f64),
+        best.seconds,
+        best.updates_per_second_per_thread,
+        med,
         sim.time,
         BLOCK_LEVELS,
-        substeps
+        substeps,
+        100.0 * active_fraction
     );
+    println!("  best cycle: {}", best.phases.line(best.seconds));
+    report.block.push(BlockCase {
+        case: format!("sedov_3d_{n}_block"),
+        particles: sim.parts.len(),
+        levels: BLOCK_LEVELS,
+        best,
+        median_updates_per_second_per_thread: med,
+        rounds,
+        substeps,
+        active_fraction,
+        time_reached: sim.time,
+    });
+    drop(sim);
     let _ = std::fs::remove_dir_all(&dir);
     Ok(())
 }
@@ -167,9 +403,15 @@ particles = {n}
 /// Tree gravity on a Plummer sphere: quadrupole with the GADGET relative criterion, its
 /// tolerance tuned (loosest first) to the first value whose 99th-percentile force error
 /// against direct summation, on a sample of 2000 particles, is at most 1e-3 (or fixed by
-/// `fixed_tolerance`, for scaling at constant settings). The timed evaluation (best of three)
+/// `fixed_tolerance`, for scaling at constant settings). The timed evaluation (best of `repeats`)
 /// includes the tree build and the cell moments; its phases are printed after it.
-pub fn run_gravity(sizes: &[usize], leaf_size: usize, fixed_tolerance: Option<f64>) -> Result<()> {
+pub fn run_gravity(
+    sizes: &[usize],
+    leaf_size: usize,
+    fixed_tolerance: Option<f64>,
+    repeats: usize,
+    report: &mut Report,
+) -> Result<()> {
     let threads = rayon::current_num_threads();
     println!(
         "case                 particles  tolerance  p99 error  interactions  seconds  particles/s/thread  [build  moments  walk] s  cpu s"
@@ -224,9 +466,9 @@ pub fn run_gravity(sizes: &[usize], leaf_size: usize, fixed_tolerance: Option<f6
             continue;
         };
         gp.tolerance = tol;
-        // Best of three timed evaluations (the machines are shared and noisy).
+        // The best of the timed evaluations (the machines are shared and noisy).
         let mut best = (f64::INFINITY, 0.0, Default::default(), f64::NAN);
-        for _ in 0..3 {
+        for _ in 0..repeats {
             let mut g = Gravity::new(gp.clone(), PlummerLaw { eps2: eps * eps });
             let c0 = cpu_seconds();
             let t0 = Instant::now();
@@ -259,6 +501,19 @@ pub fn run_gravity(sizes: &[usize], leaf_size: usize, fixed_tolerance: Option<f6
             stats.seconds_walk,
             cpu,
         );
+        report.gravity.push(GravityCase {
+            case: format!("gravity_plummer_{n}"),
+            particles: n,
+            tolerance: tol,
+            p99_error: p99,
+            interactions_per_particle: inter,
+            seconds: secs,
+            particles_per_second_per_thread: n as f64 / secs / threads as f64,
+            seconds_build: build,
+            seconds_moments: stats.seconds_moments,
+            seconds_walk: stats.seconds_walk,
+            cpu_seconds: cpu,
+        });
         match first {
             None => first = Some((n, secs, cpu)),
             Some((n0, s0, c0)) => {

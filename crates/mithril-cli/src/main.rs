@@ -74,6 +74,16 @@ enum Command {
         /// Steps timed per case.
         #[arg(long, default_value_t = 5)]
         steps: u64,
+        /// Whole cycles of the block-timestep case (0: skip it; default: --steps).
+        #[arg(long)]
+        block_cycles: Option<u64>,
+        /// Timed rounds per case (of `--steps` steps; the gravity evaluation is repeated as
+        /// often): the fastest is reported, with the median beside it.
+        #[arg(long, default_value_t = 3)]
+        repeats: usize,
+        /// Where the machine-readable results go (JSON).
+        #[arg(long, default_value = "bench.json")]
+        json: PathBuf,
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
@@ -298,16 +308,37 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             gravity_tolerance,
             steps,
             threads,
+            repeats,
+            json,
+            block_cycles,
         } => {
             set_threads(threads)?;
+            if repeats == 0 || steps == 0 {
+                anyhow::bail!("--repeats and --steps must be at least 1");
+            }
             let sizes: Vec<usize> = sizes.into_iter().filter(|&n| n > 0).collect();
             let gravity_sizes: Vec<usize> = gravity_sizes.into_iter().filter(|&n| n > 0).collect();
+            let mut report = bench::Report::new();
             if !sizes.is_empty() {
-                bench::run(&sizes, steps)?;
+                bench::run(
+                    &sizes,
+                    steps,
+                    repeats,
+                    block_cycles.unwrap_or(steps),
+                    &mut report,
+                )?;
             }
             if !gravity_sizes.is_empty() {
-                bench::run_gravity(&gravity_sizes, gravity_leaf, gravity_tolerance)?;
+                bench::run_gravity(
+                    &gravity_sizes,
+                    gravity_leaf,
+                    gravity_tolerance,
+                    repeats,
+                    &mut report,
+                )?;
             }
+            report.write(&json)?;
+            println!("results written to {}", json.display());
         }
         Command::Run {
             params,

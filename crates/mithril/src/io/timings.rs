@@ -30,6 +30,17 @@ pub enum Phase {
 
 const PHASES: usize = 5;
 
+/// Wall-clock seconds spent in each phase since the run (this process) started, whether or not
+/// `timings.csv` is written: what `mithril bench` differences around the steps it times.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PhaseSeconds {
+    pub tree: f64,
+    pub density: f64,
+    pub force: f64,
+    pub gravity: f64,
+    pub io: f64,
+}
+
 const HEADER: &str = "step,steps,time,updates,wall,tree,density,force,gravity,io,kick_drift";
 
 /// The timings log of a run, or nothing (`output.timings_every = 0`, and runs that are not
@@ -40,6 +51,8 @@ pub struct TimingsLog {
     steps: u64,
     updates: u64,
     spent: [f64; PHASES],
+    /// Per phase since the log was made, never reset (`PhaseSeconds`).
+    total: [f64; PHASES],
     row_start: Instant,
 }
 
@@ -52,6 +65,7 @@ impl TimingsLog {
             steps: 0,
             updates: 0,
             spent: [0.0; PHASES],
+            total: [0.0; PHASES],
             row_start: Instant::now(),
         }
     }
@@ -90,8 +104,20 @@ impl TimingsLog {
     /// Adds the time since `since` to `phase`.
     #[inline]
     pub fn add(&mut self, phase: Phase, since: Instant) {
-        if self.out.is_some() {
-            self.spent[phase as usize] += since.elapsed().as_secs_f64();
+        let t = since.elapsed().as_secs_f64();
+        self.spent[phase as usize] += t;
+        self.total[phase as usize] += t;
+    }
+
+    /// The seconds spent per phase since the log was made.
+    pub fn totals(&self) -> PhaseSeconds {
+        let t = self.total;
+        PhaseSeconds {
+            tree: t[Phase::Tree as usize],
+            density: t[Phase::Density as usize],
+            force: t[Phase::Force as usize],
+            gravity: t[Phase::Gravity as usize],
+            io: t[Phase::Io as usize],
         }
     }
 

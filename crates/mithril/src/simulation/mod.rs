@@ -777,6 +777,12 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         })
     }
 
+    /// Wall-clock seconds spent so far per phase of the step (tree, density, force, gravity,
+    /// output), as `timings.csv` splits them.
+    pub fn phase_seconds(&self) -> crate::io::timings::PhaseSeconds {
+        self.timings.totals()
+    }
+
     /// The global timestep: the minimum over particles of `particle_timestep`.
     pub fn timestep(&self) -> f64 {
         (0..self.parts.len())
