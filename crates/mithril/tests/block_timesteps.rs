@@ -1,7 +1,7 @@
 //! Block timesteps with the Saitoh & Makino (2009) limiter on the Sedov-Taylor blast, and the
 //! reproducibility of a run.
 
-mod common;
+use crate::common;
 
 use mithril::analysis::sedov::Sedov;
 use mithril::hydro::gradh_sph::GradhSph;

@@ -3,7 +3,7 @@
 //! Rankine-Hugoniot conditions (here via the exact Riemann solver, whose symmetric two-shock
 //! solution is exactly that); without viscosity the streams interpenetrate instead.
 
-mod common;
+use crate::common;
 
 use mithril::analysis::riemann::{PrimitiveState, RiemannProblem, Wave};
 

@@ -5,7 +5,7 @@
 //! adiabatic wave of the same speed; and the polytrope, whose u is its thermal energy
 //! K rho^(gamma-1)/(gamma-1), conserves kinetic + thermal energy as an adiabatic gas does.
 
-mod common;
+use crate::common;
 
 /// L1(v_x) / (c A) after one period at `resolution`, with `sets` choosing the EOS of a wave
 /// of speed 1, and the run's relative energy change.

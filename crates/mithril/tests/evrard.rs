@@ -27,7 +27,7 @@
 //! onset of convergence at the shock, and lets alpha decay in the steady infall: at N = 24000
 //! the metrics become 0.073 and 0.042.
 
-mod common;
+use crate::common;
 
 use mithril::analysis::profiles::{
     LogBins, RadialBin, ReferenceTable, centre_of_mass, mean_bin_deviation, radial_profile,

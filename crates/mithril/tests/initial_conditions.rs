@@ -1,7 +1,7 @@
 //! Short runs of the standard initial conditions (sound wave, Gresho, KHI, Noh, square) that
 //! check each starts the flow its analytic solution describes.
 
-mod common;
+use crate::common;
 
 /// L1 of v_x against the linear solution, in units of the velocity amplitude c A.
 fn soundwave_l1<const D: usize>(name: &str, resolution: usize) -> f64 {

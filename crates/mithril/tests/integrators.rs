@@ -2,7 +2,7 @@
 //! direct-summation gravity with Plummer softening far below the pericentre) and a 1D adiabatic
 //! sound wave against linear theory.
 
-mod common;
+use crate::common;
 
 use mithril::hydro::collisionless::Collisionless;
 use mithril::kernel::M4;

@@ -1561,7 +1561,7 @@ fn velocity_gradient_sums_match_brute_force() {
 }
 
 // ------------------------------------------------------------------------------------------
-// Build times (run by hand: cargo test --release --test neighbour_search -- --ignored).
+// Build times (run by hand: cargo test --release --test integration neighbour_search:: -- --ignored).
 // ------------------------------------------------------------------------------------------
 
 /// Prints the build time of each tree kind for 1e5 and 1e6 uniform random 3D points at the

@@ -3,7 +3,7 @@
 //! the rounding to single, and a size estimate (`Parameters::snapshot_plan`, printed by
 //! `mithril check`) that matches the files.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 

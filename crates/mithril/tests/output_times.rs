@@ -2,7 +2,7 @@
 //! sum of 0.1 reaches 0.7999999999999999, not 0.8), a snapshot due within round-off of t_end is
 //! the final one (no sliver step, no duplicate file), and t_end = 0 writes the t = 0 state once.
 
-mod common;
+use crate::common;
 
 use mithril::io::snapshot::read_snapshot;
 

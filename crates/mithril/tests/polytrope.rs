@@ -25,7 +25,7 @@
 //! be within 5%. Relaxed with G = 0.95 instead it is 9.1% below; G = 1.05 gives +3.7% and is
 //! not caught at this N.
 
-mod common;
+use crate::common;
 
 use mithril::analysis::profiles::{centre_of_mass, radii};
 use mithril::hydro::gradh_sph::GradhSph;

@@ -2,7 +2,7 @@
 //! Hopkins 2013) against exact solutions: Sod (Toro 2009), the square test in pressure
 //! equilibrium (Saitoh & Makino 2013 sec. 4.2), conservation of momentum and energy.
 
-mod common;
+use crate::common;
 
 use mithril::analysis::khi::{MCNALLY_LINEAR_PHASE as LINEAR_PHASE, log_growth_rate};
 use mithril::analysis::riemann::{PrimitiveState, RiemannProblem};

@@ -1,7 +1,7 @@
 //! Sedov-Taylor blast: the radius of the density peak against the similarity solution
 //! (Kamm & Timmes 2007), and total energy conservation.
 
-mod common;
+use crate::common;
 
 use mithril::analysis::sedov::Sedov;
 

@@ -2,7 +2,7 @@
 //! sphere, and energy conservation with kernel softening and adaptive h; a collisionless
 //! Plummer sphere staying in virial equilibrium.
 
-mod common;
+use crate::common;
 
 use mithril::math::Vector;
 use mithril::particles::Particles;

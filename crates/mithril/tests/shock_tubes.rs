@@ -2,7 +2,7 @@
 //! a strong shock, a double rarefaction, Sod with the Lattanzio-Monaghan viscosity, and an
 //! isothermal shock tube against the exact isothermal solution.
 
-mod common;
+use crate::common;
 
 use mithril::analysis::riemann::{PrimitiveState, RiemannProblem};
 use mithril::analysis::riemann_isothermal::{IsothermalRiemann, IsothermalState};

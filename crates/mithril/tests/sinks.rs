@@ -3,7 +3,7 @@
 //! angular momentum through accretion and formation, and a sink forming where a collapse
 //! first passes the threshold density.
 
-mod common;
+use crate::common;
 
 use mithril::simulation::{self, DynSimulation, Start};
 

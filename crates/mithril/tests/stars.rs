@@ -1,7 +1,7 @@
 //! Stars in runs (`[stars]`, `nbody::module`): a Hermite binary from a parameter file with its
 //! snapshots and exact restart, and stars coupled to SPH gas.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -1,7 +1,7 @@
 //! `timings.csv`: rows every `output.timings_every` steps whose phase columns add up to their
 //! wall time, and whose wall times add up to the run's.
 
-mod common;
+use crate::common;
 
 use std::collections::HashMap;
 use std::path::Path;

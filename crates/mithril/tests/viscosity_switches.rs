@@ -8,7 +8,7 @@
 //!   Cullen-Dehnen switches keep the effective alpha low, while constant alpha stays at alpha,
 //!   and the flow's kinetic energy is dissipated less.
 
-mod common;
+use crate::common;
 
 use mithril::analysis::riemann::{PrimitiveState, RiemannProblem};
 use mithril::hydro::gradh_sph::GradhSph;
