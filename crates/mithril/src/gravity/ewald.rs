@@ -563,9 +563,10 @@ impl Ewald {
         })
     }
 
-    /// chi and its derivatives up to `max_order` at separation `dx` (target minus source),
-    /// interpolated from the table.
-    pub fn eval(&self, dx: Vector<3>) -> EwaldTerms {
+    /// The table row of the node nearest to `dx` (reflected into the first octant), the
+    /// Taylor monomials q^p / p! of the offset from it, and the mask of reflected axes.
+    #[inline(always)]
+    fn locate(&self, dx: Vector<3>) -> (&[f64], [f64; n_upto(MAX_TAYLOR)], u8) {
         debug_assert!(dx.is_finite(), "non-finite separation {dx:?}");
         let d = self.wrap(dx);
         let n = self.nodes;
@@ -580,7 +581,6 @@ impl Ewald {
             let ax = x.abs();
             let i = ((ax * self.inv_h + 0.5) as usize).min(n - 1);
             node[k] = i;
-            // q^p / p! of the offset from the node.
             let q = ax - i as f64 * self.h;
             pows[k][0] = 1.0;
             for p in 1..=self.taylor {
@@ -589,23 +589,30 @@ impl Ewald {
         }
         let start = ((node[2] * n + node[1]) * n + node[0]) * self.ncomp;
         let row = &self.table[start..start + self.ncomp];
-
         let mut mono = [0.0; n_upto(MAX_TAYLOR)];
         for (m, &[p, q, s]) in mono.iter_mut().zip(&self.mono) {
             *m = pows[0][p as usize] * pows[1][q as usize] * pows[2][s as usize];
         }
+        (row, mono, neg)
+    }
+
+    /// chi and its derivatives up to `max_order` at separation `dx` (target minus source),
+    /// interpolated from the table.
+    pub fn eval(&self, dx: Vector<3>) -> EwaldTerms {
+        let (row, mono, neg) = self.locate(dx);
         let mono = &mono[..self.nmono];
         let mut out = [0.0; n_upto(MAX_ORDER)];
         // Output count and row buffer fixed at compile time, so that the sums unroll into
         // registers without bounds checks.
         let (p, o) = (&self.plan[..], &mut out);
+        let all = n_upto(self.max_order);
         match (self.max_order, self.ncomp) {
-            (1, ..=64) => taylor_sums::<{ n_upto(1) }, 64>(row, p, mono, o),
-            (2, ..=64) => taylor_sums::<{ n_upto(2) }, 64>(row, p, mono, o),
-            (2, _) => taylor_sums::<{ n_upto(2) }, 128>(row, p, mono, o),
-            (3, ..=128) => taylor_sums::<{ n_upto(3) }, 128>(row, p, mono, o),
-            (4, ..=128) => taylor_sums::<{ n_upto(4) }, 128>(row, p, mono, o),
-            (4, _) => taylor_sums::<{ n_upto(4) }, 256>(row, p, mono, o),
+            (1, ..=64) => taylor_sums::<{ n_upto(1) }, 64>(row, p, all, mono, o),
+            (2, ..=64) => taylor_sums::<{ n_upto(2) }, 64>(row, p, all, mono, o),
+            (2, _) => taylor_sums::<{ n_upto(2) }, 128>(row, p, all, mono, o),
+            (3, ..=128) => taylor_sums::<{ n_upto(3) }, 128>(row, p, all, mono, o),
+            (4, ..=128) => taylor_sums::<{ n_upto(4) }, 128>(row, p, all, mono, o),
+            (4, _) => taylor_sums::<{ n_upto(4) }, 256>(row, p, all, mono, o),
             // ncomp = C(max_order + taylor + 3, 3) with taylor <= 4 rules out the rest.
             (m, c) => unreachable!("max_order {m} with {c} components per node"),
         }
@@ -618,6 +625,31 @@ impl Ewald {
             }
         }
         EwaldTerms::from_components(out)
+    }
+
+    /// chi and its gradient only, (chi, d chi / d dx), at `dx`: what a point mass needs, the
+    /// same interpolation as [`Ewald::eval`] restricted to its first four outputs (about a fifth
+    /// of the work of a quadrupole table's full `eval`).
+    pub fn eval_monopole(&self, dx: Vector<3>) -> (f64, [f64; 3]) {
+        let (row, mono, neg) = self.locate(dx);
+        let mono = &mono[..self.nmono];
+        let mut out = [0.0; n_upto(1)];
+        let (p, all) = (&self.plan[..], n_upto(self.max_order));
+        if self.ncomp <= 64 {
+            taylor_sums::<{ n_upto(1) }, 64>(row, p, all, mono, &mut out);
+        } else if self.ncomp <= 128 {
+            taylor_sums::<{ n_upto(1) }, 128>(row, p, all, mono, &mut out);
+        } else {
+            taylor_sums::<{ n_upto(1) }, 256>(row, p, all, mono, &mut out);
+        }
+        // d1_k is odd along axis k only.
+        let mut d1 = [out[1], out[2], out[3]];
+        for (k, d) in d1.iter_mut().enumerate() {
+            if neg & (1 << k) != 0 {
+                *d = -*d;
+            }
+        }
+        (out[0], d1)
     }
 
     /// chi and its derivatives up to `max_order` at `dx` by the direct Ewald sums (slow: about
@@ -638,21 +670,24 @@ impl Ewald {
 /// 1/p for the Taylor factorials.
 const INV_INT: [f64; MAX_TAYLOR + 1] = [1.0, 1.0, 0.5, 1.0 / 3.0, 0.25];
 
-/// out[o] = sum_j row[plan[j N + o]] mono[j] for the first N outputs, with the row copied into
-/// a buffer of B >= row.len() entries, B a power of two (so that masked indices need no bounds
-/// checks). The N outputs are independent sums, which keeps the FMA units busy.
+/// out[o] = sum_j row[plan[j all + o]] mono[j] for the first N outputs (of `all` per plan row),
+/// with the row copied into a buffer of B (a power of two) entries so that the index mask
+/// removes bounds checks.
 #[inline(always)]
 fn taylor_sums<const N: usize, const B: usize>(
     row: &[f64],
     plan: &[u8],
+    all: usize,
     mono: &[f64],
     out: &mut [f64],
 ) {
     let mut buf = [0.0; B];
     buf[..row.len()].copy_from_slice(row);
     let mut acc = [0.0; N];
-    for (pl, &mj) in plan.chunks_exact(N).zip(mono) {
-        let pl: &[u8; N] = pl.try_into().expect("plan rows have N entries");
+    for (pl, &mj) in plan.chunks_exact(all).zip(mono) {
+        let pl: &[u8; N] = pl[..N]
+            .try_into()
+            .expect("plan rows have at least N entries");
         for o in 0..N {
             acc[o] += buf[pl[o] as usize & (B - 1)] * mj;
         }
@@ -1105,6 +1140,30 @@ mod tests {
                 err[m],
                 scale[m]
             );
+        }
+    }
+
+    /// The point-mass evaluation is the full one's first four outputs, to the last bit, in
+    /// every octant and for every table order (it is the same sum over the same monomials).
+    #[test]
+    fn monopole_evaluation_is_the_full_one_restricted() {
+        let l = 1.3;
+        for order in 1..=MAX_ORDER {
+            let e = Ewald::with_grid(l, order, 9, DEFAULT_TAYLOR);
+            let mut rng = Rng(order as u64);
+            for _ in 0..200 {
+                let dx = Vector([0; 3].map(|_| (rng.uniform() - 0.5) * l));
+                let full = e.eval(dx);
+                let (phi, d1) = e.eval_monopole(dx);
+                assert_eq!(
+                    phi.to_bits(),
+                    full.phi.to_bits(),
+                    "order {order}, dx {dx:?}"
+                );
+                for (a, b) in d1.iter().zip(&full.d1) {
+                    assert_eq!(a.to_bits(), b.to_bits(), "order {order}, {dx:?}");
+                }
+            }
         }
     }
 

@@ -495,10 +495,18 @@ impl<L: PairLaw> Gravity<L> {
                     let xi = self.sources[s].pos;
                     let (mut acc, mut pot) = (Vector::<3>::zero(), 0.0);
                     for mo in cells.iter() {
-                        let t = ewald.eval(ewald.wrap(min_image(xi - mo.com, boundary)));
-                        let (a, p) = ewald_cell(mo, &t, order);
-                        acc += a;
-                        pot += p;
+                        let dx = ewald.wrap(min_image(xi - mo.com, boundary));
+                        if mo.b_max == 0.0 {
+                            // A point mass (a particle, or a cell of coincident ones): its
+                            // higher moments vanish, so chi and its gradient suffice.
+                            let (phi, d1) = ewald.eval_monopole(dx);
+                            acc += Vector(d1) * (-mo.mass);
+                            pot += mo.mass * phi;
+                        } else {
+                            let (a, p) = ewald_cell(mo, &ewald.eval(dx), order);
+                            acc += a;
+                            pot += p;
+                        }
                     }
                     o.0 += acc;
                     o.1 += pot;
