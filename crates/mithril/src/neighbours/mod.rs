@@ -146,8 +146,9 @@ fn leaf_chunks<'a, T, const D: usize>(
 /// sum_j w_j W_ij and sum_j w_j dW_ij/dh_i at the converged h.
 ///
 /// With `active` (block timesteps) only the slots marked true are solved (their entries of
-/// `out`; the others stay default) and leaves without an active particle are skipped, so the
-/// cost follows the active number; every particle is still a neighbour.
+/// `out`; the others keep whatever an earlier call left there, so that a sub-step with few
+/// active particles does not rewrite all N entries) and leaves without an active particle are
+/// skipped, so the cost follows the active number; every particle is still a neighbour.
 #[allow(clippy::too_many_arguments)]
 pub fn density_loop<K: Kernel, const D: usize>(
     tree: &Tree<D>,
@@ -161,7 +162,9 @@ pub fn density_loop<K: Kernel, const D: usize>(
     time: f64,
     out: &mut Vec<DensitySums<D>>,
 ) -> Result<()> {
-    out.clear();
+    if active.is_none() {
+        out.clear();
+    }
     out.resize(parts.len(), DensitySums::default());
     let support: Vec<f64> = parts.h.iter().map(|h| K::SUPPORT * h).collect();
     let is_active = |s: usize| active.is_none_or(|a| a[s]);
@@ -533,8 +536,8 @@ fn gradient_sums<K: Kernel, const D: usize, const WRAP: bool>(
 /// |r_ij| < max(support_i, support_j) (gather-scatter), so every pair is seen from both sides
 /// with the same criterion and pair terms stay antisymmetric.
 ///
-/// With `active` only the marked slots are summed (the others' entries of `out` stay default)
-/// and leaves without an active particle are skipped; inactive particles still act as
+/// With `active` only the marked slots are summed (the others' entries of `out` keep what an
+/// earlier call left, as in `density_loop`) and leaves without an active particle are skipped; inactive particles still act as
 /// neighbours with whatever state (predicted by the driver) the particle store holds.
 pub fn force_loop<S: Hydrodynamics<D>, const D: usize>(
     scheme: &S,
@@ -544,7 +547,9 @@ pub fn force_loop<S: Hydrodynamics<D>, const D: usize>(
     active: Option<&[bool]>,
     out: &mut Vec<S::ForceAcc>,
 ) {
-    out.clear();
+    if active.is_none() {
+        out.clear();
+    }
     out.resize(parts.len(), S::ForceAcc::default());
     let support: Vec<f64> = parts.h.iter().map(|h| S::Kernel::SUPPORT * h).collect();
     let is_active = |s: usize| active.is_none_or(|a| a[s]);
@@ -580,7 +585,12 @@ pub fn force_loop<S: Hydrodynamics<D>, const D: usize>(
                     },
                 );
             });
-            let wrap = !images_are_local(boundary, &lo, &hi, reach);
+            // Whether the nearest images are exact is decided by the supports actually gathered
+            // (a leaf far from the few particles with the largest h needs no wrapping), not by
+            // `reach`, the bound over the whole tree that the mirror images need before the
+            // gather.
+            let gathered = cands.support.iter().fold(radius, |a, &b| a.max(b));
+            let wrap = !images_are_local(boundary, &lo, &hi, gathered);
             for (k, s) in node.range().enumerate() {
                 if !is_active(s) {
                     continue;
