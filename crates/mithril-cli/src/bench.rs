@@ -197,6 +197,34 @@ fn median(x: &[f64]) -> f64 {
     }
 }
 
+/// The median over `rounds` of the updates per second per thread.
+fn median_rate(rounds: &[Round]) -> f64 {
+    let rates: Vec<f64> = rounds
+        .iter()
+        .map(|r| r.updates_per_second_per_thread)
+        .collect();
+    median(&rates)
+}
+
+/// Times `body` on `sim` as one round: wall time, particle-updates and phases.
+fn timed_round<S: mithril::hydro::Hydrodynamics<3>>(
+    sim: &mut Simulation<3, S>,
+    body: impl FnOnce(&mut Simulation<3, S>) -> Result<()>,
+) -> Result<Round> {
+    let threads = rayon::current_num_threads();
+    let (updates0, phases0) = (sim.updates, sim.phase_seconds());
+    let t0 = Instant::now();
+    body(sim)?;
+    let secs = t0.elapsed().as_secs_f64();
+    let updates = sim.updates - updates0;
+    Ok(Round {
+        seconds: secs,
+        updates,
+        updates_per_second_per_thread: updates as f64 / secs / threads as f64,
+        phases: Phases::between(&phases0, &sim.phase_seconds(), secs),
+    })
+}
+
 /// The fastest round (most updates per second).
 fn fastest(rounds: &[Round]) -> Round {
     *rounds
@@ -255,29 +283,16 @@ pub fn run(
         let mut sim = Simulation::<3, _>::new(params, scheme)?;
         let mut rounds = Vec::with_capacity(repeats);
         for _ in 0..repeats {
-            let updates0 = sim.updates;
-            let phases0 = sim.phase_seconds();
-            let t0 = Instant::now();
-            for _ in 0..steps {
-                let dt = sim.timestep();
-                sim.advance(dt)?;
-            }
-            let secs = t0.elapsed().as_secs_f64();
-            let updates = sim.updates - updates0;
-            rounds.push(Round {
-                seconds: secs,
-                updates,
-                updates_per_second_per_thread: updates as f64 / secs / threads as f64,
-                phases: Phases::between(&phases0, &sim.phase_seconds(), secs),
-            });
+            rounds.push(timed_round(&mut sim, |sim| {
+                for _ in 0..steps {
+                    let dt = sim.timestep();
+                    sim.advance(dt)?;
+                }
+                Ok(())
+            })?);
         }
         let best = fastest(&rounds);
-        let med = median(
-            &rounds
-                .iter()
-                .map(|r| r.updates_per_second_per_thread)
-                .collect::<Vec<_>>(),
-        );
+        let med = median_rate(&rounds);
         println!(
             "sedov_3d {:>4}^3      {:>9}  {:>6} x {:<5}  {:>6.3}  {:>23.4e}  {:>10.4e}  (t = {:.3e})",
             n,
@@ -313,7 +328,6 @@ const BLOCK_LEVELS: u32 = 8;
 
 /// The Sedov blast with block timesteps: `cycles` whole cycles, active updates only.
 fn run_block(n: usize, cycles: u64, report: &mut Report) -> Result<()> {
-    let threads = rayon::current_num_threads();
     let dir = std::env::temp_dir().join(format!("mithril-bench-sedov-block-{n}"));
     let levels = format!("time.block_levels={BLOCK_LEVELS}");
     let params = sedov_params(n, &dir.display().to_string(), &[levels])?;
@@ -323,34 +337,20 @@ fn run_block(n: usize, cycles: u64, report: &mut Report) -> Result<()> {
     let mut rounds = Vec::with_capacity(cycles as usize);
     let mut substeps = 0u64;
     while (rounds.len() as u64) < cycles {
-        let updates0 = sim.updates;
-        let phases0 = sim.phase_seconds();
-        let t0 = Instant::now();
-        loop {
-            let r = sim.block_step(f64::INFINITY, f64::INFINITY)?;
-            substeps += 1;
-            if r.synchronised {
-                break;
+        rounds.push(timed_round(&mut sim, |sim| {
+            loop {
+                let r = sim.block_step(f64::INFINITY, f64::INFINITY)?;
+                substeps += 1;
+                if r.synchronised {
+                    return Ok(());
+                }
             }
-        }
-        let secs = t0.elapsed().as_secs_f64();
-        let updates = sim.updates - updates0;
-        rounds.push(Round {
-            seconds: secs,
-            updates,
-            updates_per_second_per_thread: updates as f64 / secs / threads as f64,
-            phases: Phases::between(&phases0, &sim.phase_seconds(), secs),
-        });
+        })?);
     }
     let updates = (sim.updates - start_updates) as f64;
     let active_fraction = updates / (substeps as f64 * sim.parts.len() as f64);
     let best = fastest(&rounds);
-    let med = median(
-        &rounds
-            .iter()
-            .map(|r| r.updates_per_second_per_thread)
-            .collect::<Vec<_>>(),
-    );
+    let med = median_rate(&rounds);
     println!(
         "sedov_3d {:>4}^3 block {:>9}  {:>6} cycles  {:>6.3}  {:>23.4e}  {:>10.4e}  (t = {:.3e}; {} levels, {} sub-steps, {:.3}% active)",
         n,

@@ -30,8 +30,8 @@ pub enum Phase {
 
 const PHASES: usize = 5;
 
-/// Wall-clock seconds spent in each phase since the run (this process) started, whether or not
-/// `timings.csv` is written: what `mithril bench` differences around the steps it times.
+/// Wall-clock seconds spent in each phase since the simulation's timings log was made, whether
+/// or not `timings.csv` is written: what `mithril bench` differences around the steps it times.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PhaseSeconds {
     pub tree: f64,

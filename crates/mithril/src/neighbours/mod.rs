@@ -537,8 +537,9 @@ fn gradient_sums<K: Kernel, const D: usize, const WRAP: bool>(
 /// with the same criterion and pair terms stay antisymmetric.
 ///
 /// With `active` only the marked slots are summed (the others' entries of `out` keep what an
-/// earlier call left, as in `density_loop`) and leaves without an active particle are skipped; inactive particles still act as
-/// neighbours with whatever state (predicted by the driver) the particle store holds.
+/// earlier call left, as in `density_loop`) and leaves without an active particle are
+/// skipped; inactive particles still act as neighbours with whatever state (predicted by the
+/// driver) the particle store holds.
 pub fn force_loop<S: Hydrodynamics<D>, const D: usize>(
     scheme: &S,
     tree: &Tree<D>,
