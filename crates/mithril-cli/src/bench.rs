@@ -11,9 +11,9 @@
 //! timestep selection, bookkeeping).
 //!
 //! The block-timestep case runs the same Sedov blast with `time.block_levels = BLOCK_LEVELS`
-//! for `--block-cycles` whole cycles (every particle synchronised at the end of each), each cycle one
-//! round, and counts only the updates of active particles; all sub-step work (drift and
-//! prediction of every particle, tree re-stocking, the limiter's neighbour pass) is in the
+//! for `--block-cycles` whole cycles (every particle synchronised at the end of each), each
+//! cycle one round, and counts only the updates of active particles; all sub-step work (drift
+//! and prediction of every particle, tree re-stocking, the limiter's neighbour pass) is in the
 //! time. It also reports the mean fraction of particles active per sub-step. Both cases give
 //! the simulated time reached (from t = 0), so wall-clock per simulated time can be compared
 //! as well as updates/s.
