@@ -144,6 +144,7 @@ impl Parameters {
         let no_particles = matches!(self.ics, ics::Params::None(_));
         self.hydro
             .validate_with(&self.eos, self.gravity.enabled || no_particles)?;
+        self.validate_meshless()?;
         self.boundary.validate(d)?;
         self.gravity
             .validate_with(&self.boundary, self.hydro.scheme == hydro::SchemeKind::None)?;
@@ -153,6 +154,31 @@ impl Parameters {
         self.sinks.validate(d)?;
         self.validate_stars()?;
         Ok(())
+    }
+
+    /// The meshless scheme kicks the total energy inside the kick-drift-kick leapfrog with one
+    /// global timestep; the other integrators and block timesteps are not coupled to it yet.
+    fn validate_meshless(&self) -> Result<(), Invalid> {
+        use crate::config::check;
+        if self.hydro.scheme != hydro::SchemeKind::Mfm {
+            return Ok(());
+        }
+        check(
+            self.time.integrator == crate::time::IntegratorKind::LeapfrogKdk,
+            "time.integrator",
+            || {
+                "hydro.scheme = \"mfm\" integrates the total energy with the kick-drift-kick \
+                 leapfrog: set time.integrator = \"leapfrog_kdk\""
+                    .into()
+            },
+        )?;
+        check(self.time.block_levels == 1, "time.block_levels", || {
+            format!(
+                "hydro.scheme = \"mfm\" runs on one global timestep for now (its fluxes are not \
+                 yet exchanged between timestep levels): set time.block_levels = 1, not {}",
+                self.time.block_levels
+            )
+        })
     }
 
     /// A run needs particles of some kind; the figure-eight needs G = 1; stars beside gas move

@@ -23,6 +23,8 @@ mod ics_file;
 mod initial_conditions;
 #[path = "integrators.rs"]
 mod integrators;
+#[path = "meshless.rs"]
+mod meshless;
 #[path = "neighbour_search.rs"]
 mod neighbour_search;
 #[path = "output_control.rs"]

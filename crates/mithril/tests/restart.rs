@@ -139,6 +139,17 @@ fn sod_global_timestep_gradh() {
     assert_restart_is_exact::<1>("sod", SOD, &["simulation.t_end=0.1"], 37);
 }
 
+/// Meshless finite mass: its gradient fields and energy kick carry across the restart.
+#[test]
+fn sod_meshless_finite_mass() {
+    assert_restart_is_exact::<1>(
+        "sod-mfm",
+        SOD,
+        &["simulation.t_end=0.1", "hydro.scheme=\"mfm\""],
+        37,
+    );
+}
+
 #[test]
 fn sod_cullen_dehnen_switch() {
     assert_restart_is_exact::<1>(

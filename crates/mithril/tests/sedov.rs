@@ -4,6 +4,10 @@
 use crate::common;
 
 use mithril::analysis::sedov::Sedov;
+use mithril::hydro::Hydrodynamics;
+use mithril::hydro::gradh_sph::GradhSph;
+use mithril::kernel::M4;
+use mithril::simulation::FromParameters;
 
 const SEDOV: &str = r#"
 [simulation]
@@ -25,11 +29,8 @@ resolution = 32
 "#;
 
 /// Radius of the peak of the radially binned mean density (bins of half a lattice spacing).
-fn peak_radius<const D: usize>(
-    sim: &mithril::simulation::Simulation<
-        D,
-        mithril::hydro::gradh_sph::GradhSph<mithril::kernel::M4>,
-    >,
+fn peak_radius<const D: usize, S: Hydrodynamics<D>>(
+    sim: &mithril::simulation::Simulation<D, S>,
     dx: f64,
 ) -> f64 {
     let width = 0.5 * dx;
@@ -52,7 +53,19 @@ fn peak_radius<const D: usize>(
 }
 
 fn check<const D: usize>(name: &str, n: usize, tolerance: f64) {
-    let sets = match D {
+    check_with::<D, GradhSph<M4>>(name, n, tolerance, &[]);
+}
+
+/// The blast at `n` particles per unit length with scheme `S` (selected by `extra`): the density
+/// peak within `tolerance` of the Sedov-Taylor radius, energy to 1% and momentum to 1e-12.
+/// Returns the relative energy error.
+pub(crate) fn check_with<const D: usize, S: Hydrodynamics<D> + FromParameters>(
+    name: &str,
+    n: usize,
+    tolerance: f64,
+    extra: &[&str],
+) -> f64 {
+    let mut sets = match D {
         2 => vec![
             "simulation.dimensions=2".to_string(),
             "boundary.box_min=[-0.5, -0.5]".to_string(),
@@ -62,8 +75,9 @@ fn check<const D: usize>(name: &str, n: usize, tolerance: f64) {
         ],
         _ => vec![format!("ics.resolution={n}")],
     };
+    sets.extend(extra.iter().map(|s| s.to_string()));
     let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
-    let (sim, summary) = common::run::<D>(name, SEDOV, &sets);
+    let (sim, summary) = common::run_with::<D, S>(name, SEDOV, &sets);
     let exact = Sedov::new(5.0 / 3.0, D, 1.0, 1.0).unwrap();
     let r_exact = exact.shock_radius(sim.time);
     let r_peak = peak_radius(&sim, 1.0 / n as f64);
@@ -78,6 +92,7 @@ fn check<const D: usize>(name: &str, n: usize, tolerance: f64) {
     );
     assert!(de < 0.01, "{name}: energy error {de:.3e}");
     assert!(common::momentum_error(&sim, &summary) < 1e-12);
+    de
 }
 
 #[test]

@@ -6,11 +6,12 @@ use crate::common;
 
 use mithril::analysis::riemann::{PrimitiveState, RiemannProblem};
 use mithril::analysis::riemann_isothermal::{IsothermalRiemann, IsothermalState};
+use mithril::hydro::Hydrodynamics;
 use mithril::hydro::gradh_sph::GradhSph;
 use mithril::kernel::M4;
-use mithril::simulation::Simulation;
+use mithril::simulation::{FromParameters, Simulation};
 
-const TUBE: &str = r#"
+pub(crate) const TUBE: &str = r#"
 [simulation]
 dimensions = 1
 t_end = 0.2
@@ -32,16 +33,16 @@ left = { density = 1.0, pressure = 1.0 }
 right = { density = 0.125, pressure = 0.1 }
 "#;
 
-struct Norms {
-    rho: f64,
-    v: f64,
-    p: f64,
-    count: usize,
+pub(crate) struct Norms {
+    pub rho: f64,
+    pub v: f64,
+    pub p: f64,
+    pub count: usize,
 }
 
 /// L1 = mean over particles with xmin < x < xmax of |q - q_exact(x)|.
-fn l1(
-    sim: &Simulation<1, GradhSph<M4>>,
+pub(crate) fn l1<S: Hydrodynamics<1>>(
+    sim: &Simulation<1, S>,
     exact: &RiemannProblem,
     x0: f64,
     xmin: f64,
@@ -51,8 +52,8 @@ fn l1(
 }
 
 /// As `l1`, against any exact solution `exact(x, t)`.
-fn l1_against(
-    sim: &Simulation<1, GradhSph<M4>>,
+pub(crate) fn l1_against<S: Hydrodynamics<1>>(
+    sim: &Simulation<1, S>,
     exact: impl Fn(f64, f64) -> PrimitiveState,
     xmin: f64,
     xmax: f64,
@@ -84,7 +85,7 @@ fn l1_against(
     }
 }
 
-fn state(density: f64, velocity: f64, pressure: f64) -> PrimitiveState {
+pub(crate) fn state(density: f64, velocity: f64, pressure: f64) -> PrimitiveState {
     PrimitiveState {
         density,
         velocity,
@@ -92,7 +93,7 @@ fn state(density: f64, velocity: f64, pressure: f64) -> PrimitiveState {
     }
 }
 
-fn sod_exact() -> RiemannProblem {
+pub(crate) fn sod_exact() -> RiemannProblem {
     RiemannProblem::new(state(1.0, 0.0, 1.0), state(0.125, 0.0, 0.1), 1.4).unwrap()
 }
 
@@ -161,13 +162,14 @@ fn gandalf_sod_setup_is_no_worse_than_gandalf() {
 }
 
 /// Runs a periodic tube -1..1 (interface at 0; the edge interface's waves stay outside
-/// -0.4 < x < 0.4 until t_end) and returns the L1 norms there plus the momentum and energy
-/// errors.
-fn periodic_tube(
+/// -0.4 < x < 0.4 until t_end) with scheme `S` and the further overrides `extra` (which must
+/// select that scheme), and returns the L1 norms there plus the momentum and energy errors.
+pub(crate) fn periodic_tube_with<S: Hydrodynamics<1> + FromParameters>(
     name: &str,
     left: PrimitiveState,
     right: PrimitiveState,
     t_end: f64,
+    extra: &[&str],
 ) -> (Norms, f64, f64) {
     let l = format!(
         "ics.left={{ density = {}, pressure = {}, velocity = [{}] }}",
@@ -178,7 +180,7 @@ fn periodic_tube(
         right.density, right.pressure, right.velocity
     );
     let t = format!("simulation.t_end={t_end}");
-    let sets = [
+    let mut sets = vec![
         "boundary.box_min=[-1.0]",
         "boundary.box_max=[1.0]",
         "boundary.x=\"periodic\"",
@@ -186,7 +188,8 @@ fn periodic_tube(
         &r,
         &t,
     ];
-    let (sim, summary) = common::run::<1>(name, TUBE, &sets);
+    sets.extend_from_slice(extra);
+    let (sim, summary) = common::run_with::<1, S>(name, TUBE, &sets);
     let exact = RiemannProblem::new(left, right, 1.4).unwrap();
     let n = l1(&sim, &exact, 0.0, -0.4, 0.4);
     let dp = common::momentum_error(&sim, &summary);
@@ -203,9 +206,9 @@ fn periodic_tube(
 /// (0.0125 at 400 particles per unit length); a region of length 0.8 with up to two jumps in a
 /// quantity then has L1 <= 2 * 0.0125 / 0.8 * (1/2 of the jump on average over its width)
 /// ~ 1.5% of the range. Ringing, missing viscosity or wrong star states exceed it.
-const RELATIVE_L1_MAX: f64 = 0.015;
+pub(crate) const RELATIVE_L1_MAX: f64 = 0.015;
 
-fn exact_range(left: PrimitiveState, right: PrimitiveState, t: f64) -> [f64; 3] {
+pub(crate) fn exact_range(left: PrimitiveState, right: PrimitiveState, t: f64) -> [f64; 3] {
     let exact = RiemannProblem::new(left, right, 1.4).unwrap();
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
@@ -221,7 +224,20 @@ fn exact_range(left: PrimitiveState, right: PrimitiveState, t: f64) -> [f64; 3] 
 }
 
 fn check_riemann(name: &str, left: PrimitiveState, right: PrimitiveState, t_end: f64) {
-    let (n, dp, de) = periodic_tube(name, left, right, t_end);
+    let de = check_riemann_with::<GradhSph<M4>>(name, left, right, t_end, &[]);
+    assert!(de < 1e-4, "{name}: energy error {de:.3e}");
+}
+
+/// The periodic tube with scheme `S` (selected by `extra`) within `RELATIVE_L1_MAX` of each
+/// exact profile's range and with momentum conserved; returns the relative energy error.
+pub(crate) fn check_riemann_with<S: Hydrodynamics<1> + FromParameters>(
+    name: &str,
+    left: PrimitiveState,
+    right: PrimitiveState,
+    t_end: f64,
+    extra: &[&str],
+) -> f64 {
+    let (n, dp, de) = periodic_tube_with::<S>(name, left, right, t_end, extra);
     let range = exact_range(left, right, t_end);
     for (q, (err, r)) in ["rho", "v", "P"]
         .iter()
@@ -233,7 +249,7 @@ fn check_riemann(name: &str, left: PrimitiveState, right: PrimitiveState, t_end:
         );
     }
     assert!(dp < 1e-12, "{name}: momentum drift {dp:.3e}");
-    assert!(de < 1e-4, "{name}: energy error {de:.3e}");
+    de
 }
 
 #[test]

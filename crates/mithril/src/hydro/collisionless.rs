@@ -18,6 +18,7 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for Collisionless<K> {
     type Kernel = K;
     type Packed = ();
     type ForceAcc = ();
+    type GradientAcc = ();
     const ACTIVE: bool = false;
 
     fn finish_density(&self, _: &mut Particles<D>, _: usize, _: &DensitySums<D>) {}

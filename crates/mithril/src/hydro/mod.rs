@@ -23,6 +23,10 @@ pub struct Params {
     /// What fixes h: the mass density (every scheme) or, for pressure-energy SPH, the smoothed
     /// pressure (its volume element).
     pub h_from: SmoothingFrom,
+    /// The Riemann solver of the meshless schemes' faces.
+    pub riemann_solver: riemann::RiemannSolverKind,
+    /// The slope limiter of the meshless schemes' reconstruction.
+    pub slope_limiter: meshless::limiter::SlopeLimiter,
 }
 
 /// `hydro.h_from`: the volume element dV_i whose D-th root sets h_i = eta dV_i^(1/D).
@@ -47,6 +51,9 @@ pub enum SchemeKind {
     /// energy density, P_i = (gamma - 1) sum_j m_j u_j W_ij (Saitoh & Makino 2013;
     /// Hopkins 2013), with its grad-h terms; no spurious pressure blip at contacts.
     PressureEntropySph,
+    /// Meshless finite mass (Hopkins 2015): fixed-mass particles moving with the flow,
+    /// exchanging momentum and energy through Riemann problems on effective faces.
+    Mfm,
     /// No hydrodynamics: collisionless particles moved by gravity alone (N-body), with
     /// Plummer softening `gravity.softening`.
     None,
@@ -61,6 +68,8 @@ impl Default for Params {
             h_tolerance: 1e-6,
             h_max_iterations: 50,
             h_from: SmoothingFrom::Density,
+            riemann_solver: riemann::RiemannSolverKind::Hllc,
+            slope_limiter: meshless::limiter::SlopeLimiter::Pairwise,
         }
     }
 }
@@ -77,6 +86,14 @@ impl Params {
             self.scheme != SchemeKind::None || gravity_enabled,
             "hydro.scheme",
             || "\"none\" (collisionless particles) needs gravity.enabled = true".into(),
+        )?;
+        check(
+            self.scheme != SchemeKind::Mfm || eos.kind == crate::eos::EosKind::Adiabatic,
+            "hydro.scheme",
+            || {
+                "\"mfm\" solves Riemann problems of an ideal gas and needs eos.kind = \"adiabatic\""
+                    .into()
+            },
         )?;
         check(
             self.scheme != SchemeKind::PressureEntropySph
@@ -112,6 +129,7 @@ impl Section for Params {
                 let scheme = match self.scheme {
                     SchemeKind::GradhSph => "gradh_sph",
                     SchemeKind::PressureEntropySph => "pressure_entropy_sph",
+                    SchemeKind::Mfm => "mfm",
                     SchemeKind::None => "none",
                 };
                 format!(
@@ -138,7 +156,9 @@ pub fn courant_timestep<const D: usize>(courant: f64, p: &Particles<D>, i: usize
 pub mod collisionless;
 pub mod fields;
 pub mod gradh_sph;
+pub mod meshless;
 pub mod pressure_entropy_sph;
+pub mod riemann;
 pub mod sph_common;
 
 use crate::kernel::Kernel;
@@ -191,12 +211,54 @@ pub trait Hydrodynamics<const D: usize>: Sync + Send {
     type Packed: Copy + Send + Sync;
     /// Per-particle accumulator of the force loop.
     type ForceAcc: Copy + Send + Sync + Default;
+    /// Per-particle accumulator of the gradient pass (`()` for schemes without one).
+    type GradientAcc: Copy + Send + Sync + Default;
     /// False for the collisionless "scheme": the driver then skips the density and force
     /// loops and the particles feel gravity only.
     const ACTIVE: bool = true;
     /// Whether the density loop should also accumulate the weighted sums
     /// (`DensitySums::weighted`, `weighted_dh`) with the weights `density_weight`.
     const WEIGHTED_DENSITY: bool = false;
+
+    /// Whether the driver runs a gradient pass between the density and force loops: the same
+    /// pairs as the force loop, with `gradient_pair` and `finish_gradient` (meshless schemes:
+    /// the least-squares gradients their face reconstruction needs).
+    const GRADIENT_PASS: bool = false;
+
+    /// Adds j's contribution to i's gradient sums (`GRADIENT_PASS` only); as `force_pair`.
+    fn gradient_pair(
+        &self,
+        _acc: &mut Self::GradientAcc,
+        _pi: &Self::Packed,
+        _pj: &Self::Packed,
+        _dx: Vector<D>,
+        _r: f64,
+    ) {
+    }
+
+    /// Stores what the gradient pass found for particle `i` (`GRADIENT_PASS` only).
+    fn finish_gradient(&self, _parts: &mut Particles<D>, _i: usize, _acc: &Self::GradientAcc) {}
+
+    /// Adds the scheme's own field set to a particle store, before the store is filled from
+    /// initial conditions or a checkpoint (a no-op for schemes whose fields are always there).
+    fn add_fields(&self, _parts: &mut Particles<D>) {}
+
+    /// The specific internal energy of particle `i` after a kick of length `dt` that takes its
+    /// velocity from `v0` to `v1`, starting from `u`: u + (du/dt) dt for schemes that integrate
+    /// u. Schemes that integrate the total energy (meshless) override it so that the sum of
+    /// m (u + v^2/2) changes only by their antisymmetric pair fluxes.
+    #[inline(always)]
+    fn kick_energy(
+        &self,
+        parts: &Particles<D>,
+        i: usize,
+        u: f64,
+        _v0: &Vector<D>,
+        _v1: &Vector<D>,
+        dt: f64,
+    ) -> f64 {
+        u + parts.du_dt[i] * dt
+    }
 
     /// The weight w_j of particle `j` in the weighted density sum (read before the density
     /// loop, from the state at the start of it); only called when `WEIGHTED_DENSITY`.

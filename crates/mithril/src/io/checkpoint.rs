@@ -27,6 +27,8 @@ const TAG_U8: u8 = 3;
 const TAG_BOOL: u8 = 4;
 const TAG_VECTOR: u8 = 5;
 const TAG_STRING: u8 = 6;
+/// D x D matrices, row-major, preceded by D.
+const TAG_MATRIX: u8 = 7;
 
 #[derive(Debug, Error)]
 pub enum CheckpointError {
@@ -158,6 +160,16 @@ impl CheckpointWriter {
                 }
                 Ok(())
             }
+            Column::Matrix(v) => {
+                self.entry(name, TAG_MATRIX, v.len())?;
+                self.raw(&(D as u64).to_le_bytes())?;
+                for m in v {
+                    for x in m.0.iter().flatten() {
+                        self.raw(&x.to_le_bytes())?;
+                    }
+                }
+                Ok(())
+            }
         }
     }
 
@@ -260,6 +272,11 @@ impl Checkpoint {
                     let d = u64::from_le_bytes(bytes[r].try_into().unwrap()) as usize;
                     8 * d * count
                 }
+                TAG_MATRIX => {
+                    let r = take(&mut at, 8)?;
+                    let d = u64::from_le_bytes(bytes[r].try_into().unwrap()) as usize;
+                    8 * d * d * count
+                }
                 t => return Err(malformed(format!("entry {name} has unknown type tag {t}"))),
             };
             let payload = take(&mut at, size)?;
@@ -345,6 +362,7 @@ impl Checkpoint {
             ColumnMut::U8(_) => TAG_U8,
             ColumnMut::Bool(_) => TAG_BOOL,
             ColumnMut::Vector(_) => TAG_VECTOR,
+            ColumnMut::Matrix(_) => TAG_MATRIX,
         };
         let (count, b) = self.get(name, tag)?;
         if count != n {
@@ -368,6 +386,23 @@ impl Checkpoint {
                         Vector::from_fn(|k| {
                             f64::from_le_bytes(c[8 * k..8 * k + 8].try_into().unwrap())
                         })
+                    })
+                    .collect();
+            }
+            ColumnMut::Matrix(v) => {
+                if n > 0 && b.len() != 8 * D * D * n {
+                    return Err(
+                        self.malformed(format!("entry {name} does not hold {D} x {D} matrices"))
+                    );
+                }
+                *v = b
+                    .chunks_exact(8 * D * D)
+                    .map(|c| {
+                        let x =
+                            |k: usize| f64::from_le_bytes(c[8 * k..8 * k + 8].try_into().unwrap());
+                        crate::math::Matrix(std::array::from_fn(|r| {
+                            std::array::from_fn(|s| x(r * D + s))
+                        }))
                     })
                     .collect();
             }

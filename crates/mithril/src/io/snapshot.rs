@@ -189,6 +189,8 @@ pub fn datasets<const D: usize>(kind: ParticleKind, layout: &Layout) -> Vec<Data
             Column::U64(_) => 8,
             Column::U8(_) | Column::Bool(_) => 1,
             Column::Vector(_) => 3 * real,
+            // Matrix fields are internal to the schemes and never snapshot datasets.
+            Column::Matrix(_) => return,
         };
         out.push(DatasetSize { name, bytes });
     });
@@ -551,6 +553,7 @@ fn write_fields<const D: usize>(
                 out.scalars(name, &bytes)
             }
             Column::Vector(v) => out.vectors(name, v),
+            Column::Matrix(_) => return,
         }
         .and_then(|ds| unit_attrs(&ds, path, spec, meta));
     });
@@ -1228,6 +1231,7 @@ fn read_declared_fields<const D: usize>(
             ColumnMut::Vector(v) => reader
                 .vectors::<D>(name, Some(n))
                 .map(|d| d.map(|d| *v = d)),
+            ColumnMut::Matrix(_) => return,
         }
         .map(|_| ());
     });
@@ -1469,6 +1473,7 @@ pub fn field_bits<const D: usize>(path: &Path) -> Result<FieldBits, SnapshotErro
                 .iter()
                 .flat_map(|x| x.0.iter().map(|c| c.to_bits()))
                 .collect(),
+            Column::Matrix(_) => return,
         };
         out.push((spec.name, bits));
     });

@@ -39,6 +39,26 @@ impl<const D: usize> Matrix<D> {
         }
     }
 
+    /// The matrix-vector product M v.
+    #[inline(always)]
+    pub fn mul_vec(&self, v: &Vector<D>) -> Vector<D> {
+        Vector::from_fn(|r| {
+            let mut s = 0.0;
+            for c in 0..D {
+                s += self.0[r][c] * v[c];
+            }
+            s
+        })
+    }
+
+    /// Every entry times `s`.
+    pub fn scaled(mut self, s: f64) -> Self {
+        for x in self.0.iter_mut().flatten() {
+            *x *= s;
+        }
+        self
+    }
+
     pub fn trace(&self) -> f64 {
         (0..D).map(|k| self.0[k][k]).sum()
     }

@@ -532,6 +532,72 @@ fn gradient_sums<K: Kernel, const D: usize, const WRAP: bool>(
     sums.sign_div_rho = sign_rho;
 }
 
+/// One pass over the pairs that the engine runs for a scheme: what it packs of each particle
+/// and what it sums over a particle's neighbours. The force loop is one (the scheme's `pack`
+/// and `force_pair`); meshless schemes add a gradient pass before it.
+pub trait PairPass<const D: usize>: Sync {
+    type Packed: Copy + Send + Sync;
+    type Acc: Copy + Send + Sync + Default;
+    fn pack(&self, parts: &Particles<D>, j: usize) -> Self::Packed;
+    fn reflect(&self, packed: &mut Self::Packed, axis: usize);
+    /// Adds j's contribution to i; `dx` = r_i - r_j (minimum image), `r` = |dx| > 0.
+    fn pair(
+        &self,
+        acc: &mut Self::Acc,
+        pi: &Self::Packed,
+        pj: &Self::Packed,
+        dx: Vector<D>,
+        r: f64,
+    );
+}
+
+/// The scheme's force loop as a pair pass.
+struct ForcePass<'a, S>(&'a S);
+
+impl<S: Hydrodynamics<D>, const D: usize> PairPass<D> for ForcePass<'_, S> {
+    type Packed = S::Packed;
+    type Acc = S::ForceAcc;
+    #[inline(always)]
+    fn pack(&self, parts: &Particles<D>, j: usize) -> S::Packed {
+        self.0.pack(parts, j)
+    }
+    #[inline(always)]
+    fn reflect(&self, packed: &mut S::Packed, axis: usize) {
+        self.0.reflect(packed, axis)
+    }
+    #[inline(always)]
+    fn pair(&self, acc: &mut S::ForceAcc, pi: &S::Packed, pj: &S::Packed, dx: Vector<D>, r: f64) {
+        self.0.force_pair(acc, pi, pj, dx, r)
+    }
+}
+
+/// The scheme's gradient pass (`Hydrodynamics::GRADIENT_PASS`) as a pair pass.
+struct GradientPass<'a, S>(&'a S);
+
+impl<S: Hydrodynamics<D>, const D: usize> PairPass<D> for GradientPass<'_, S> {
+    type Packed = S::Packed;
+    type Acc = S::GradientAcc;
+    #[inline(always)]
+    fn pack(&self, parts: &Particles<D>, j: usize) -> S::Packed {
+        self.0.pack(parts, j)
+    }
+    #[inline(always)]
+    fn reflect(&self, packed: &mut S::Packed, axis: usize) {
+        self.0.reflect(packed, axis)
+    }
+    #[inline(always)]
+    fn pair(
+        &self,
+        acc: &mut S::GradientAcc,
+        pi: &S::Packed,
+        pj: &S::Packed,
+        dx: Vector<D>,
+        r: f64,
+    ) {
+        self.0.gradient_pair(acc, pi, pj, dx, r)
+    }
+}
+
 /// The force loop: for each particle i, sum the scheme's pair term over all j with
 /// |r_ij| < max(support_i, support_j) (gather-scatter), so every pair is seen from both sides
 /// with the same criterion and pair terms stay antisymmetric.
@@ -548,16 +614,42 @@ pub fn force_loop<S: Hydrodynamics<D>, const D: usize>(
     active: Option<&[bool]>,
     out: &mut Vec<S::ForceAcc>,
 ) {
+    pair_loop::<S::Kernel, _, D>(&ForcePass(scheme), tree, parts, boundary, active, out);
+}
+
+/// The scheme's gradient pass (`Hydrodynamics::gradient_pair`) over the same pairs as the
+/// force loop, with the same `active` handling.
+pub fn gradient_loop<S: Hydrodynamics<D>, const D: usize>(
+    scheme: &S,
+    tree: &Tree<D>,
+    parts: &Particles<D>,
+    boundary: &Boundary<D>,
+    active: Option<&[bool]>,
+    out: &mut Vec<S::GradientAcc>,
+) {
+    pair_loop::<S::Kernel, _, D>(&GradientPass(scheme), tree, parts, boundary, active, out);
+}
+
+/// A pair pass over every pair with |r_ij| < max(support_i, support_j), the supports being
+/// `K::SUPPORT` h (see `force_loop`).
+pub fn pair_loop<K: Kernel, P: PairPass<D>, const D: usize>(
+    pass: &P,
+    tree: &Tree<D>,
+    parts: &Particles<D>,
+    boundary: &Boundary<D>,
+    active: Option<&[bool]>,
+    out: &mut Vec<P::Acc>,
+) {
     if active.is_none() {
         out.clear();
     }
-    out.resize(parts.len(), S::ForceAcc::default());
-    let support: Vec<f64> = parts.h.iter().map(|h| S::Kernel::SUPPORT * h).collect();
+    out.resize(parts.len(), P::Acc::default());
+    let support: Vec<f64> = parts.h.iter().map(|h| K::SUPPORT * h).collect();
     let is_active = |s: usize| active.is_none_or(|a| a[s]);
     leaf_chunks(tree, out)
         .into_par_iter()
         .filter(|(leaf, _)| tree.nodes[*leaf as usize].range().any(is_active))
-        .for_each_init(Candidates::<D, S::Packed>::new, |cands, (leaf, chunk)| {
+        .for_each_init(Candidates::<D, P::Packed>::new, |cands, (leaf, chunk)| {
             let node = &tree.nodes[leaf as usize];
             let radius = node
                 .range()
@@ -578,8 +670,8 @@ pub fn force_loop<S: Hydrodynamics<D>, const D: usize>(
                     &support,
                     boundary,
                     |j| {
-                        let mut packed = scheme.pack(parts, j);
-                        refl.apply_to(|axis| scheme.reflect(&mut packed, axis));
+                        let mut packed = pass.pack(parts, j);
+                        refl.apply_to(|axis| pass.reflect(&mut packed, axis));
                         let xj =
                             unwrap_near(&refl.position(&parts.pos[j], boundary), &centre, boundary);
                         cands.push(&xj, support[j], packed);
@@ -597,35 +689,35 @@ pub fn force_loop<S: Hydrodynamics<D>, const D: usize>(
                     continue;
                 }
                 chunk[k] = if wrap {
-                    force_sum::<S, D, true>(scheme, parts, s, support[s], cands, boundary)
+                    pair_sum::<P, D, true>(pass, parts, s, support[s], cands, boundary)
                 } else {
-                    force_sum::<S, D, false>(scheme, parts, s, support[s], cands, boundary)
+                    pair_sum::<P, D, false>(pass, parts, s, support[s], cands, boundary)
                 };
             }
         });
 }
 
-/// The force on particle `s` from the gathered candidates: the pairs with
-/// r_ij < max(support_i, support_j).
+/// The sum of a pass's pair terms on particle `s` from the gathered candidates: the pairs
+/// with r_ij < max(support_i, support_j).
 #[inline(always)]
-fn force_sum<S: Hydrodynamics<D>, const D: usize, const WRAP: bool>(
-    scheme: &S,
+fn pair_sum<P: PairPass<D>, const D: usize, const WRAP: bool>(
+    pass: &P,
     parts: &Particles<D>,
     s: usize,
     ri: f64,
-    cands: &mut Candidates<D, S::Packed>,
+    cands: &mut Candidates<D, P::Packed>,
     boundary: &Boundary<D>,
-) -> S::ForceAcc {
+) -> P::Acc {
     let xi = parts.pos[s];
-    let pi = scheme.pack(parts, s);
-    let mut acc = S::ForceAcc::default();
+    let pi = pass.pack(parts, s);
+    let mut acc = P::Acc::default();
     cands.distances2::<WRAP>(&xi, boundary);
     let ri2 = ri * ri;
     for (j, &r2) in cands.r2.iter().enumerate() {
         let rj = cands.support[j];
         if (r2 < ri2 || r2 < rj * rj) && r2 > 0.0 {
             let dx = separation::<D, WRAP>(boundary, &xi, &cands.position(j));
-            scheme.force_pair(&mut acc, &pi, &cands.data[j], dx, r2.sqrt());
+            pass.pair(&mut acc, &pi, &cands.data[j], dx, r2.sqrt());
         }
     }
     acc

@@ -9,7 +9,7 @@
 //! holds the modules' sets (optional ones as `Option<Set>`, present only when the module is on,
 //! so a run without gravity neither stores nor re-orders gravity's arrays).
 
-use crate::math::Vector;
+use crate::math::{Matrix, Vector};
 
 /// Physical dimension in code units, as exponents of length, mass and time, plus `per_volume`:
 /// a further factor length^(-D * per_volume), so that a density is "mass per volume" in any
@@ -117,6 +117,9 @@ pub enum Column<'a, const D: usize> {
     U8(&'a [u8]),
     Bool(&'a [bool]),
     Vector(&'a [Vector<D>]),
+    /// A D x D tensor per particle (gradients, the meshless schemes' matrices). Checkpointed
+    /// like any field; snapshots leave matrix fields out.
+    Matrix(&'a [Matrix<D>]),
 }
 
 /// A mutable view of one field's storage.
@@ -127,6 +130,7 @@ pub enum ColumnMut<'a, const D: usize> {
     U8(&'a mut Vec<u8>),
     Bool(&'a mut Vec<bool>),
     Vector(&'a mut Vec<Vector<D>>),
+    Matrix(&'a mut Vec<Matrix<D>>),
 }
 
 /// The element types a field may have.
@@ -161,6 +165,15 @@ impl<const D: usize> Element<D> for Vector<D> {
     }
 }
 
+impl<const D: usize> Element<D> for Matrix<D> {
+    fn column(v: &[Self]) -> Column<'_, D> {
+        Column::Matrix(v)
+    }
+    fn column_mut(v: &mut Vec<Self>) -> ColumnMut<'_, D> {
+        ColumnMut::Matrix(v)
+    }
+}
+
 impl<const D: usize> Column<'_, D> {
     pub fn len(&self) -> usize {
         match self {
@@ -169,6 +182,7 @@ impl<const D: usize> Column<'_, D> {
             Column::U8(v) => v.len(),
             Column::Bool(v) => v.len(),
             Column::Vector(v) => v.len(),
+            Column::Matrix(v) => v.len(),
         }
     }
 
@@ -186,6 +200,7 @@ macro_rules! on_column {
             ColumnMut::U8($v) => $body,
             ColumnMut::Bool($v) => $body,
             ColumnMut::Vector($v) => $body,
+            ColumnMut::Matrix($v) => $body,
         }
     };
 }

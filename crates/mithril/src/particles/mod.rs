@@ -77,6 +77,8 @@ crate::field_set! {
         visc: crate::viscosity::fields::ViscosityFields,
         /// Self-gravity's potential, softening correction and last |a|.
         gravity: crate::gravity::fields::GravityFields,
+        /// The meshless schemes' gradients and matrices (present only under those schemes).
+        meshless: Option<crate::hydro::meshless::fields::MeshlessFields<D>>,
     }
 }
 

@@ -251,6 +251,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         }
         let n = ckpt.u64("particles")? as usize;
         let mut parts = crate::particles::Particles::<D>::default();
+        scheme.add_fields(&mut parts);
         ckpt.field_set("gas", n, &mut parts)?;
         let boundary = params.boundary.build::<D>();
         let out_dir = prepare_output(&params, false)?;

@@ -30,7 +30,13 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         let b = self.boundary;
         let p = &mut self.parts;
         for i in 0..n {
-            let mut vh = p.vel[i] + p.acc[i] * (0.5 * dt);
+            let v0 = p.vel[i];
+            let mut vh = v0 + p.acc[i] * (0.5 * dt);
+            self.half.u_half[i] = if evolve_u {
+                self.scheme.kick_energy(p, i, p.u[i], &v0, &vh, 0.5 * dt)
+            } else {
+                p.u[i]
+            };
             p.pos[i] += vh * dt;
             // Predicted h from dh/dt = h div v / D (continuity with h ~ rho^(-1/D)): the
             // start of the next h-rho solve, a Newton step or two from convergence.
@@ -39,10 +45,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             self.half.vel_half[i] = vh;
             p.vel[i] = vh + p.acc[i] * (0.5 * dt);
             if evolve_u {
-                self.half.u_half[i] = p.u[i] + p.du_dt[i] * (0.5 * dt);
                 p.u[i] = self.half.u_half[i] + p.du_dt[i] * (0.5 * dt);
-            } else {
-                self.half.u_half[i] = p.u[i];
             }
         }
         self.time += dt;
@@ -50,9 +53,12 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         self.compute_forces()?;
         let p = &mut self.parts;
         for i in 0..n {
-            p.vel[i] = self.half.vel_half[i] + p.acc[i] * (0.5 * dt);
+            let vh = self.half.vel_half[i];
+            p.vel[i] = vh + p.acc[i] * (0.5 * dt);
             if evolve_u {
-                p.u[i] = self.half.u_half[i] + p.du_dt[i] * (0.5 * dt);
+                p.u[i] =
+                    self.scheme
+                        .kick_energy(p, i, self.half.u_half[i], &vh, &p.vel[i], 0.5 * dt);
             }
         }
         Ok(())

@@ -25,6 +25,7 @@ use crate::gravity::module::SelfGravity;
 use crate::gravity::solver::{KernelLaw, PlummerLaw};
 use crate::hydro::collisionless::Collisionless;
 use crate::hydro::gradh_sph::GradhSph;
+use crate::hydro::meshless::MeshlessFiniteMass;
 use crate::hydro::pressure_entropy_sph::PressureEntropySph;
 use crate::hydro::{DensitySums, Hydrodynamics, SchemeKind};
 use crate::io::conserved::{Conserved, ConservedLog};
@@ -33,7 +34,7 @@ use crate::io::timings::{Phase, TimingsLog};
 use crate::kernel::{Kernel, KernelKind, M4, Quintic, WendlandC2, WendlandC4, WendlandC6};
 use crate::math::Vector;
 use crate::module::{ForceContext, PhysicsModule};
-use crate::neighbours::{DensitySettings, density_loop, force_loop};
+use crate::neighbours::{DensitySettings, density_loop, force_loop, gradient_loop};
 use crate::parameters::Parameters;
 use crate::particles::{FieldSet, Particles};
 use crate::time::IntegratorKind;
@@ -127,6 +128,8 @@ pub struct Simulation<const D: usize, S: Hydrodynamics<D>> {
     /// The scheme's per-particle density weights (`Hydrodynamics::density_weight`), reused.
     density_weights: Vec<f64>,
     force_acc: Vec<S::ForceAcc>,
+    /// The gradient pass's per-particle sums (schemes with `GRADIENT_PASS`).
+    gradient_acc: Vec<S::GradientAcc>,
     /// Half-step velocity and energy of the leapfrogs (v_n, u_n for DKD), per slot.
     pub(crate) half: crate::time::HalfStep<D>,
     /// a_n and du/dt_n saved by the RK2 and predictor-corrector predictors.
@@ -268,6 +271,7 @@ fn build_with<const D: usize, K: Kernel>(
         SchemeKind::PressureEntropySph => {
             Box::new(start_with::<D, PressureEntropySph<K>>(params, start)?)
         }
+        SchemeKind::Mfm => Box::new(start_with::<D, MeshlessFiniteMass<K>>(params, start)?),
         SchemeKind::None => Box::new(start_with::<D, Collisionless<K>>(params, start)?),
     })
 }
@@ -316,6 +320,18 @@ impl<K: Kernel> FromParameters for GradhSph<K> {
 impl<K: Kernel> FromParameters for PressureEntropySph<K> {
     fn from_parameters(params: &Parameters) -> Self {
         pressure_entropy_scheme(params)
+    }
+}
+
+impl<K: Kernel> FromParameters for MeshlessFiniteMass<K> {
+    fn from_parameters(params: &Parameters) -> Self {
+        MeshlessFiniteMass::new(
+            params.eos.build(),
+            params.eos.gamma,
+            params.time.courant,
+            params.hydro.riemann_solver,
+            params.hydro.slope_limiter,
+        )
     }
 }
 
@@ -398,11 +414,12 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     fn assemble(
         params: Validated<Parameters>,
         scheme: S,
-        parts: Particles<D>,
+        mut parts: Particles<D>,
         boundary: Boundary<D>,
         out_dir: PathBuf,
         log: ConservedLog,
     ) -> Result<Self> {
+        scheme.add_fields(&mut parts);
         let mut modules: Vec<Box<dyn PhysicsModule<D>>> = Vec::new();
         if params.gravity.enabled {
             if S::ACTIVE {
@@ -444,6 +461,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             density_sums: Vec::new(),
             density_weights: Vec::new(),
             force_acc: Vec::new(),
+            gradient_acc: Vec::new(),
             half: Default::default(),
             acc_start: Vec::new(),
             du_start: Vec::new(),
@@ -589,6 +607,25 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         let support = self.supports();
         self.tree.restock(&self.parts.pos, &support);
         self.timings.add(Phase::Tree, clock);
+        if S::GRADIENT_PASS {
+            let clock = Instant::now();
+            let mut grads = std::mem::take(&mut self.gradient_acc);
+            gradient_loop(
+                &self.scheme,
+                &self.tree,
+                &self.parts,
+                &self.boundary,
+                active,
+                &mut grads,
+            );
+            for (i, g) in grads.iter().enumerate() {
+                if is_active(i) {
+                    self.scheme.finish_gradient(&mut self.parts, i, g);
+                }
+            }
+            self.gradient_acc = grads;
+            self.timings.add(Phase::Density, clock);
+        }
         let clock = Instant::now();
         let mut acc = std::mem::take(&mut self.force_acc);
         force_loop(

@@ -75,7 +75,10 @@ pub fn energy_error(s: &RunSummary) -> f64 {
 }
 
 /// Largest momentum component change relative to the sum of |m v| (the natural scale).
-pub fn momentum_error<const D: usize>(sim: &Simulation<D, GradhSph<M4>>, s: &RunSummary) -> f64 {
+pub fn momentum_error<const D: usize, S: Hydrodynamics<D>>(
+    sim: &Simulation<D, S>,
+    s: &RunSummary,
+) -> f64 {
     let p = &sim.parts;
     let scale: f64 = (0..p.len())
         .map(|i| p.mass[i] * p.vel[i].norm())

@@ -61,6 +61,7 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for GradhSph<K> {
     type Kernel = K;
     type Packed = Packed<D>;
     type ForceAcc = ForceAcc<D>;
+    type GradientAcc = ();
 
     fn finish_density(&self, p: &mut Particles<D>, i: usize, s: &DensitySums<D>) {
         let omega = 1.0 + s.h / (D as f64 * s.rho) * s.dw_dh;

@@ -92,6 +92,7 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for PressureEntropySph<K> {
     type Kernel = K;
     type Packed = Packed<D>;
     type ForceAcc = ForceAcc<D>;
+    type GradientAcc = ();
     const WEIGHTED_DENSITY: bool = true;
 
     /// w_j = m_j u_j: the weighted sum is the energy density y_i (Saitoh & Makino 2013 eq. 12).

@@ -1,0 +1,24 @@
+//! The meshless schemes' per-particle fields (the registry's `meshless` set, present only when
+//! `hydro.scheme` is a meshless one).
+
+use crate::math::{Matrix, Vector};
+use crate::particles::field::Units;
+
+crate::field_set! {
+    /// What the gradient pass leaves for the flux pass, and the rates of the conserved energy.
+    pub struct MeshlessFields<const D: usize> {
+        /// B_i = E_i^(-1), the inverse of the kernel-weighted second moment of the neighbour
+        /// separations (Hopkins 2015 eq. 14).
+        b_matrix: Matrix<D> = Matrix::zero() => local();
+        /// Slope-limited least-squares gradient of the density.
+        grad_rho: Vector<D> = Vector::zero() => local();
+        /// Slope-limited gradient of the pressure.
+        grad_pressure: Vector<D> = Vector::zero() => local();
+        /// Slope-limited velocity gradient, `grad_vel[a][b]` = d v_a / d x_b.
+        grad_vel: Matrix<D> = Matrix::zero() => local();
+        /// The hydrodynamic acceleration alone (without gravity), for the energy kick.
+        hydro_acc: Vector<D> = Vector::zero() => units(Units::ACCELERATION);
+        /// d(u + v^2/2)/dt from the face fluxes: the specific total-energy rate.
+        de_dt: f64 = 0.0 => units(Units::SPECIFIC_ENERGY_RATE);
+    }
+}

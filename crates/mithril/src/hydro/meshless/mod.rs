@@ -1,0 +1,392 @@
+//! Meshless finite mass (MFM; Hopkins 2015, GIZMO; Lanson & Vila 2008): particles that carry
+//! fixed masses and move with the flow, and exchange momentum and energy through effective
+//! faces with the pair's Riemann solution instead of SPH's pressure and viscosity terms.
+//!
+//! Each step, after the engine's density loop (h from the number density, h_i = eta V_i^(1/D)):
+//!
+//! * volumes: omega_i = sum_j W(x_ij, h_i), V_i = 1/omega_i, rho_i = m_i / V_i
+//!   (Hopkins 2015 eqs. 6-7, 27);
+//! * gradient pass: E_i = sum_j (x_j - x_i)(x_j - x_i)^T psi_j(x_i) with
+//!   psi_j(x_i) = W(x_ij, h_i) / omega_i, B_i = E_i^(-1) (eq. 14), and the second-order
+//!   least-squares gradient of each primitive (rho, v, P),
+//!   (grad q)_i = sum_j (q_j - q_i) B_i (x_j - x_i) psi_j(x_i) (eqs. 12-13), slope limited;
+//! * flux pass: the effective face A_ij = V_i psi~_j(x_i) - V_j psi~_i(x_j) with
+//!   psi~_j(x_i) = B_i (x_j - x_i) psi_j(x_i) (eq. 18), the primitives reconstructed linearly to
+//!   the mid-point face, the Riemann problem along A_ij in the frame of the face velocity
+//!   (v_i + v_j)/2, and the MFM fluxes of a face that moves with the contact (no mass flux):
+//!   dp_i/dt = -sum_j p* A_ij, dE_i/dt = -sum_j p* (v_face . A_ij + u* |A_ij|) (sec. 2.5).
+//!
+//! A_ji = -A_ij and the Riemann solution is mirror-symmetric, so momentum and total energy
+//! change only by antisymmetric pair terms. The driver's leapfrog kicks the total energy
+//! (`kick_energy`), so the sum of m (u + v^2/2) is conserved to round-off, not only in the
+//! semi-discrete equations. The leapfrog's kicks are time-centred about the flux evaluation, as
+//! MUSCL-Hancock's half-step prediction is for a forward Euler update, so no separate
+//! half-step prediction of the face states is made.
+
+pub mod fields;
+pub mod limiter;
+
+use std::marker::PhantomData;
+
+use crate::eos::Eos;
+use crate::hydro::riemann::{FaceState, RiemannSolverKind};
+use crate::hydro::{DensitySums, Hydrodynamics};
+use crate::kernel::Kernel;
+use crate::math::{Matrix, Vector};
+use crate::particles::Particles;
+
+use fields::MeshlessFields;
+use limiter::{BETA, SlopeLimiter, barth_jespersen, pairwise};
+
+/// Meshless finite mass with kernel `K`.
+pub struct MeshlessFiniteMass<K: Kernel> {
+    pub eos: Eos,
+    /// Adiabatic index of the Riemann problem (the ideal gas of `eos`).
+    pub gamma: f64,
+    pub courant: f64,
+    pub solver: RiemannSolverKind,
+    pub limiter: SlopeLimiter,
+    _kernel: PhantomData<K>,
+}
+
+impl<K: Kernel> MeshlessFiniteMass<K> {
+    pub fn new(
+        eos: Eos,
+        gamma: f64,
+        courant: f64,
+        solver: RiemannSolverKind,
+        limiter: SlopeLimiter,
+    ) -> Self {
+        Self {
+            eos,
+            gamma,
+            courant,
+            solver,
+            limiter,
+            _kernel: PhantomData,
+        }
+    }
+}
+
+/// A particle as both pair passes see it.
+#[derive(Clone, Copy, Debug)]
+pub struct Packed<const D: usize> {
+    vel: Vector<D>,
+    rho: f64,
+    pressure: f64,
+    sound_speed: f64,
+    h: f64,
+    /// V^2 = (m / rho)^2: A_ij's weight of B_i (x_j - x_i) W(x_ij, h_i).
+    vol2: f64,
+    b: Matrix<D>,
+    grad_rho: Vector<D>,
+    grad_p: Vector<D>,
+    grad_v: Matrix<D>,
+}
+
+/// The gradient pass's sums over i's neighbours within its own support.
+#[derive(Clone, Copy, Debug)]
+pub struct GradientSums<const D: usize> {
+    /// sum_j (x_j - x_i)(x_j - x_i)^T W_ij.
+    e: Matrix<D>,
+    /// sum_j (q_j - q_i)(x_j - x_i) W_ij for rho and P, and row a of `v` for v_a.
+    rho: Vector<D>,
+    p: Vector<D>,
+    v: Matrix<D>,
+    rho_range: (f64, f64),
+    p_range: (f64, f64),
+    v_lo: Vector<D>,
+    v_hi: Vector<D>,
+    /// The largest neighbour separation: faces lie within half of it.
+    r_max: f64,
+}
+
+impl<const D: usize> Default for GradientSums<D> {
+    fn default() -> Self {
+        Self {
+            e: Matrix::zero(),
+            rho: Vector::zero(),
+            p: Vector::zero(),
+            v: Matrix::zero(),
+            rho_range: (f64::INFINITY, f64::NEG_INFINITY),
+            p_range: (f64::INFINITY, f64::NEG_INFINITY),
+            v_lo: Vector::splat(f64::INFINITY),
+            v_hi: Vector::splat(f64::NEG_INFINITY),
+            r_max: 0.0,
+        }
+    }
+}
+
+/// The flux pass's sums: -sum_j p* A_ij and -sum_j p* (v_face . A_ij + u* |A_ij|).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FluxSums<const D: usize> {
+    momentum: Vector<D>,
+    energy: f64,
+    v_signal: f64,
+}
+
+fn fields<const D: usize>(p: &Particles<D>) -> &MeshlessFields<D> {
+    p.meshless
+        .as_ref()
+        .expect("the meshless scheme adds its fields when the simulation is assembled")
+}
+
+fn fields_mut<const D: usize>(p: &mut Particles<D>) -> &mut MeshlessFields<D> {
+    p.meshless
+        .as_mut()
+        .expect("the meshless scheme adds its fields when the simulation is assembled")
+}
+
+fn extend(range: &mut (f64, f64), q: f64) {
+    range.0 = range.0.min(q);
+    range.1 = range.1.max(q);
+}
+
+impl<K: Kernel> MeshlessFiniteMass<K> {
+    /// The primitives reconstructed from particle `own` to the mid-point face at offset
+    /// `half` = x_face - x_own, limited against the neighbour's values, and the flag whether
+    /// they are physical (positive density and pressure).
+    #[inline(always)]
+    fn face<const D: usize>(
+        &self,
+        own: &Packed<D>,
+        other: &Packed<D>,
+        half: &Vector<D>,
+    ) -> (f64, Vector<D>, f64) {
+        let mut rho = own.rho + own.grad_rho.dot(half);
+        let mut p = own.pressure + own.grad_p.dot(half);
+        let mut v = own.vel + own.grad_v.mul_vec(half);
+        if self.limiter == SlopeLimiter::Pairwise {
+            rho = pairwise(rho, own.rho, other.rho);
+            p = pairwise(p, own.pressure, other.pressure);
+            for a in 0..D {
+                v[a] = pairwise(v[a], own.vel[a], other.vel[a]);
+            }
+        }
+        if rho > 0.0 && p > 0.0 {
+            (rho, v, p)
+        } else {
+            // A first-order face where the linear reconstruction is unphysical.
+            (own.rho, own.vel, own.pressure)
+        }
+    }
+}
+
+impl<K: Kernel, const D: usize> Hydrodynamics<D> for MeshlessFiniteMass<K> {
+    type Kernel = K;
+    type Packed = Packed<D>;
+    type ForceAcc = FluxSums<D>;
+    type GradientAcc = GradientSums<D>;
+    const WEIGHTED_DENSITY: bool = true;
+    const GRADIENT_PASS: bool = true;
+
+    /// Unit weights: the weighted density sum is the number density omega_i.
+    fn density_weight(&self, _parts: &Particles<D>, _j: usize) -> f64 {
+        1.0
+    }
+
+    fn h_from_weight(&self) -> bool {
+        true
+    }
+
+    fn add_fields(&self, parts: &mut Particles<D>) {
+        if parts.meshless.is_none() {
+            let mut f = MeshlessFields::<D>::default();
+            crate::particles::FieldSet::<D>::resize(&mut f, parts.len());
+            parts.meshless = Some(f);
+        }
+    }
+
+    fn finish_density(&self, p: &mut Particles<D>, i: usize, s: &DensitySums<D>) {
+        // rho_i = m_i / V_i = m_i omega_i (Hopkins 2015 eq. 27).
+        let rho = p.mass[i] * s.weighted;
+        p.rho[i] = rho;
+        p.pressure[i] = self.eos.pressure(rho, p.u[i]);
+        p.sound_speed[i] = self.eos.sound_speed(rho, p.u[i]);
+    }
+
+    #[inline(always)]
+    fn pack(&self, p: &Particles<D>, j: usize) -> Packed<D> {
+        let f = fields(p);
+        let vol = p.mass[j] / p.rho[j];
+        Packed {
+            vel: p.vel[j],
+            rho: p.rho[j],
+            pressure: p.pressure[j],
+            sound_speed: p.sound_speed[j],
+            h: p.h[j],
+            vol2: vol * vol,
+            b: f.b_matrix[j],
+            grad_rho: f.grad_rho[j],
+            grad_p: f.grad_pressure[j],
+            grad_v: f.grad_vel[j],
+        }
+    }
+
+    /// A mirror image: vectors flip their `axis` component, tensors the entries with one index
+    /// on `axis`.
+    #[inline(always)]
+    fn reflect(&self, q: &mut Packed<D>, axis: usize) {
+        q.vel[axis] = -q.vel[axis];
+        q.grad_rho[axis] = -q.grad_rho[axis];
+        q.grad_p[axis] = -q.grad_p[axis];
+        for k in (0..D).filter(|&k| k != axis) {
+            q.b.0[axis][k] = -q.b.0[axis][k];
+            q.b.0[k][axis] = -q.b.0[k][axis];
+            q.grad_v.0[axis][k] = -q.grad_v.0[axis][k];
+            q.grad_v.0[k][axis] = -q.grad_v.0[k][axis];
+        }
+    }
+
+    #[inline(always)]
+    fn gradient_pair(
+        &self,
+        acc: &mut GradientSums<D>,
+        pi: &Packed<D>,
+        pj: &Packed<D>,
+        dx: Vector<D>,
+        r: f64,
+    ) {
+        if r >= K::SUPPORT * pi.h {
+            return;
+        }
+        let w = K::w::<D>(r, pi.h);
+        let xji = -dx;
+        acc.e.add_outer(&xji, &xji, w);
+        acc.rho += xji * ((pj.rho - pi.rho) * w);
+        acc.p += xji * ((pj.pressure - pi.pressure) * w);
+        acc.v.add_outer(&(pj.vel - pi.vel), &xji, w);
+        extend(&mut acc.rho_range, pj.rho);
+        extend(&mut acc.p_range, pj.pressure);
+        acc.v_lo = acc.v_lo.min(&pj.vel);
+        acc.v_hi = acc.v_hi.max(&pj.vel);
+        acc.r_max = acc.r_max.max(r);
+    }
+
+    fn finish_gradient(&self, p: &mut Particles<D>, i: usize, g: &GradientSums<D>) {
+        let omega = p.rho[i] / p.mass[i];
+        // (sum_j x_ji x_ji^T W_ij)^(-1); where the neighbours are degenerate (all on a line
+        // in 2D or 3D) the isotropic estimate D / tr(...) stands in.
+        let inv = g.e.inverse().unwrap_or_else(|| {
+            let t = g.e.trace();
+            Matrix::identity().scaled(if t > 0.0 { D as f64 / t } else { 0.0 })
+        });
+        let (rho, pr, vel) = (p.rho[i], p.pressure[i], p.vel[i]);
+        let mut grad_rho = inv.mul_vec(&g.rho);
+        let mut grad_p = inv.mul_vec(&g.p);
+        let mut grad_v = g.v * inv;
+        if self.limiter != SlopeLimiter::None {
+            let d = 0.5 * g.r_max;
+            let range = |r: (f64, f64), q: f64| (r.0.min(q), r.1.max(q));
+            let (lo, hi) = range(g.rho_range, rho);
+            grad_rho = barth_jespersen(grad_rho, rho, lo, hi, d, BETA);
+            let (lo, hi) = range(g.p_range, pr);
+            grad_p = barth_jespersen(grad_p, pr, lo, hi, d, BETA);
+            for a in 0..D {
+                let row = Vector::from_slice(&grad_v.0[a]);
+                let (lo, hi) = range((g.v_lo[a], g.v_hi[a]), vel[a]);
+                let limited = barth_jespersen(row, vel[a], lo, hi, d, BETA);
+                grad_v.0[a] = limited.0;
+            }
+        }
+        p.div_v[i] = grad_v.trace();
+        let f = fields_mut(p);
+        // B_i = E_i^(-1) with E_i normalised by omega_i (psi_j = W_ij / omega_i).
+        f.b_matrix[i] = inv.scaled(omega);
+        f.grad_rho[i] = grad_rho;
+        f.grad_pressure[i] = grad_p;
+        f.grad_vel[i] = grad_v;
+    }
+
+    #[inline(always)]
+    fn force_pair(
+        &self,
+        acc: &mut FluxSums<D>,
+        pi: &Packed<D>,
+        pj: &Packed<D>,
+        dx: Vector<D>,
+        r: f64,
+    ) {
+        let xji = -dx;
+        let wi = if r < K::SUPPORT * pi.h {
+            K::w::<D>(r, pi.h)
+        } else {
+            0.0
+        };
+        let wj = if r < K::SUPPORT * pj.h {
+            K::w::<D>(r, pj.h)
+        } else {
+            0.0
+        };
+        // A_ij = V_i^2 W_ij(h_i) B_i x_ji + V_j^2 W_ij(h_j) B_j x_ji (Hopkins 2015 eq. 18).
+        let area_vec = pi.b.mul_vec(&xji) * (wi * pi.vol2) + pj.b.mul_vec(&xji) * (wj * pj.vol2);
+        let area = area_vec.norm();
+        if !(area > 0.0) {
+            return;
+        }
+        let n = area_vec / area;
+        let half = xji * 0.5;
+        let (rho_l, v_l, p_l) = self.face(pi, pj, &half);
+        let (rho_r, v_r, p_r) = self.face(pj, pi, &(-half));
+        let v_face = (pi.vel + pj.vel) * 0.5;
+        let g = self.gamma;
+        let left = FaceState {
+            rho: rho_l,
+            u: (v_l - v_face).dot(&n),
+            p: p_l,
+            c: (g * p_l / rho_l).sqrt(),
+        };
+        let right = FaceState {
+            rho: rho_r,
+            u: (v_r - v_face).dot(&n),
+            p: p_r,
+            c: (g * p_r / rho_r).sqrt(),
+        };
+        let star = self.solver.star(&left, &right, g);
+        acc.momentum -= area_vec * star.pressure;
+        acc.energy -= star.pressure * (v_face.dot(&area_vec) + star.velocity * area);
+        // Signal velocity c_i + c_j - min(0, v_ij . x_ij / r) (Monaghan 1997 form).
+        let approach = ((pi.vel - pj.vel).dot(&dx) / r).min(0.0);
+        acc.v_signal = acc.v_signal.max(pi.sound_speed + pj.sound_speed - approach);
+    }
+
+    fn finish_force(&self, p: &mut Particles<D>, i: usize, acc: &FluxSums<D>) {
+        let m = p.mass[i];
+        let a = acc.momentum / m;
+        let de_dt = acc.energy / m;
+        p.acc[i] = a;
+        p.du_dt[i] = de_dt - p.vel[i].dot(&a);
+        p.v_signal[i] = acc.v_signal;
+        let f = fields_mut(p);
+        f.hydro_acc[i] = a;
+        f.de_dt[i] = de_dt;
+    }
+
+    /// u' = u + (de/dt - v_mean . a_hydro) dt, with v_mean the kick's mean velocity: then
+    /// m (u' + v1^2/2) - m (u + v0^2/2) = m (de/dt) dt for a kick by the hydro acceleration
+    /// alone (v1 - v0 = a_hydro dt), and other forces' work does not enter u.
+    #[inline(always)]
+    fn kick_energy(
+        &self,
+        p: &Particles<D>,
+        i: usize,
+        u: f64,
+        v0: &Vector<D>,
+        v1: &Vector<D>,
+        dt: f64,
+    ) -> f64 {
+        let f = fields(p);
+        let v_mean = (*v0 + *v1) * 0.5;
+        u + (f.de_dt[i] - v_mean.dot(&f.hydro_acc[i])) * dt
+    }
+
+    /// The Courant condition (`hydro::courant_timestep`).
+    fn timestep(&self, p: &Particles<D>, i: usize) -> f64 {
+        crate::hydro::courant_timestep(self.courant, p, i)
+    }
+
+    fn predicted(&self, p: &mut Particles<D>, i: usize) {
+        p.pressure[i] = self.eos.pressure(p.rho[i], p.u[i]);
+        p.sound_speed[i] = self.eos.sound_speed(p.rho[i], p.u[i]);
+    }
+}
