@@ -12,15 +12,18 @@ use mithril::kernel::M4;
 type Mfm = MeshlessFiniteMass<M4>;
 const MFM: &str = "hydro.scheme=\"mfm\"";
 
-/// Sod with 400 | 50 equal-mass particles between mirror walls (the `shock_tubes` tube): each of
-/// L1(rho), L1(v), L1(P) below grad-h SPH's on the same particles (measured: MFM 3.45e-3,
-/// 4.99e-3, 3.50e-3 against SPH 3.47e-3, 5.87e-3, 4.19e-3); total energy conserved to
-/// round-off (static walls do no work).
+const SOD_SPH: &str = include_str!("../../../examples/sod_1d.toml");
+const SOD_MFM: &str = include_str!("../../../examples/sod_1d_mfm.toml");
+
+/// The shipped Sod examples, 400 | 50 equal-mass particles between mirror walls: each of
+/// L1(rho), L1(v), L1(P) of `sod_1d_mfm.toml` below grad-h SPH's (`sod_1d.toml`) on the same
+/// particles (measured: MFM 3.45e-3, 4.99e-3, 3.50e-3 against SPH 3.47e-3, 5.87e-3, 4.19e-3,
+/// the README's row); total energy conserved to round-off (static walls do no work).
 #[test]
 fn sod_is_more_accurate_than_gradh_sph_on_the_same_particles() {
     let exact = shock_tubes::sod_exact();
-    let (sph, _) = common::run::<1>("mfm-sod-sph", shock_tubes::TUBE, &[]);
-    let (mfm, summary) = common::run_with::<1, Mfm>("mfm-sod", shock_tubes::TUBE, &[MFM]);
+    let (sph, _) = common::run::<1>("mfm-sod-sph", SOD_SPH, &[]);
+    let (mfm, summary) = common::run_with::<1, Mfm>("mfm-sod", SOD_MFM, &[]);
     let a = shock_tubes::l1(&sph, &exact, 0.0, -0.4, 0.4);
     let b = shock_tubes::l1(&mfm, &exact, 0.0, -0.4, 0.4);
     // Between the rarefaction's tail (x = -0.014) and the shock (x = 0.351) the exact pressure
