@@ -16,6 +16,7 @@ pub mod config;
 pub mod eos;
 pub mod error;
 pub mod gravity;
+pub mod grid;
 pub mod hydro;
 pub mod ics;
 pub mod io;

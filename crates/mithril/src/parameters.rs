@@ -45,6 +45,7 @@ pub struct Parameters {
     pub glass: ics::glass::Params,
     pub stars: crate::nbody::Params,
     pub sinks: crate::nbody::sinks::Params,
+    pub grid: crate::grid::params::Params,
 }
 
 /// The top-level sections, for "did you mean" on a misspelt section name.
@@ -65,6 +66,7 @@ const SECTIONS: &[&str] = &[
     "glass",
     "stars",
     "sinks",
+    "grid",
 ];
 
 impl Parameters {
@@ -111,6 +113,7 @@ impl Parameters {
                 "glass" => params.glass = decoder.decode(v, "glass")?,
                 "stars" => params.stars = decoder.decode(v, "stars")?,
                 "sinks" => params.sinks = decoder.decode(v, "sinks")?,
+                "grid" => params.grid = decoder.decode(v, "grid")?,
                 other => {
                     return Err(ParamError {
                         location: decoder.locate_span(other, Some(key.span())),
@@ -145,6 +148,8 @@ impl Parameters {
         self.hydro
             .validate_with(&self.eos, self.gravity.enabled || no_particles)?;
         self.validate_meshless()?;
+        self.grid.validate(d)?;
+        self.validate_grid()?;
         self.boundary.validate(d)?;
         self.gravity
             .validate_with(&self.boundary, self.hydro.scheme == hydro::SchemeKind::None)?;
@@ -154,6 +159,39 @@ impl Parameters {
         self.sinks.validate(d)?;
         self.validate_stars()?;
         Ok(())
+    }
+
+    /// A grid run solves Riemann problems of an ideal gas in a finite box, from initial
+    /// conditions with a pointwise description.
+    fn validate_grid(&self) -> Result<(), Invalid> {
+        use crate::config::check;
+        if !self.grid.enabled() {
+            return Ok(());
+        }
+        check(
+            self.eos.kind == crate::eos::EosKind::Adiabatic,
+            "eos.kind",
+            || "a grid run ([grid] cells) needs eos.kind = \"adiabatic\"".into(),
+        )?;
+        check(
+            self.boundary.box_min.is_some() && self.boundary.box_max.is_some(),
+            "boundary.box_min",
+            || "a grid run ([grid] cells) needs the box: boundary.box_min and box_max".into(),
+        )?;
+        let kind = self.ics.kind();
+        check(
+            crate::grid::initial::GRID_ICS.contains(&kind)
+                && (kind != "gresho" || self.simulation.dimensions == 2),
+            "ics.kind",
+            || {
+                format!(
+                    "\"{kind}\" has no grid initial state in {} dimensions (a grid run starts \
+                     from {}; gresho in 2D only)",
+                    self.simulation.dimensions,
+                    crate::grid::initial::GRID_ICS.join(", ")
+                )
+            },
+        )
     }
 
     /// The meshless scheme kicks the total energy inside the kick-drift-kick leapfrog with one

@@ -15,6 +15,8 @@ mod density_eos;
 mod evrard;
 #[path = "gravity_accuracy.rs"]
 mod gravity_accuracy;
+#[path = "grid.rs"]
+mod grid;
 #[path = "hermite.rs"]
 mod hermite;
 #[path = "ics_file.rs"]

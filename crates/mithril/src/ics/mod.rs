@@ -66,6 +66,30 @@ impl Default for Params {
     }
 }
 
+impl Params {
+    /// The `ics.kind` name of these initial conditions.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Params::ShockTube(_) => "shock_tube",
+            Params::Sedov(_) => "sedov",
+            Params::CollidingFlows(_) => "colliding_flows",
+            Params::Lattice(_) => "lattice",
+            Params::File(_) => "file",
+            Params::Plummer(_) => "plummer",
+            Params::ColdSphere(_) => "cold_sphere",
+            Params::Evrard(_) => "evrard",
+            Params::Polytrope(_) => "polytrope",
+            Params::JeansWave(_) => "jeans_wave",
+            Params::Soundwave(_) => "soundwave",
+            Params::Gresho(_) => "gresho",
+            Params::Khi(_) => "khi",
+            Params::Noh(_) => "noh",
+            Params::Square(_) => "square",
+            Params::None(_) => "none",
+        }
+    }
+}
+
 const KINDS: &[&str] = &[
     "shock_tube",
     "sedov",

@@ -2,6 +2,7 @@
 
 pub mod checkpoint;
 pub mod conserved;
+pub mod grid_snapshot;
 pub mod output_dir;
 pub mod provenance;
 pub mod rows;

@@ -277,14 +277,14 @@ pub fn snapshot_path(dir: &Path, index: usize) -> PathBuf {
 }
 
 /// The temporary name a snapshot is written under before being renamed: `<path>.tmp`.
-fn temp_path(path: &Path) -> PathBuf {
+pub(crate) fn temp_path(path: &Path) -> PathBuf {
     let mut s = path.as_os_str().to_owned();
     s.push(".tmp");
     PathBuf::from(s)
 }
 
 /// Attaches the file path and a description of the operation to an HDF5 error.
-trait Context<T> {
+pub(crate) trait Context<T> {
     fn ctx(self, path: &Path, what: impl FnOnce() -> String) -> Result<T, SnapshotError>;
 }
 
@@ -332,8 +332,17 @@ pub fn write_snapshot_with_groups<const D: usize>(
     meta: &SnapshotMeta,
 ) -> Result<(), SnapshotError> {
     check_writable(path, parts, meta)?;
+    write_atomic(path, |tmp| write_file(tmp, path, parts, groups, meta))
+}
+
+/// Writes `path` atomically: `write` fills `<path>.tmp`, which is then synced and renamed over
+/// `path`; on failure the temporary file is removed.
+pub(crate) fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), SnapshotError>,
+) -> Result<(), SnapshotError> {
     let tmp = temp_path(path);
-    let result = write_file(&tmp, path, parts, groups, meta).and_then(|()| {
+    let result = write(&tmp).and_then(|()| {
         // Make the data durable before the rename publishes it.
         std::fs::File::open(&tmp)
             .and_then(|f| f.sync_all())
@@ -799,7 +808,7 @@ impl Out<'_> {
 }
 
 /// A true scalar attribute (scalar dataspace, not a length-1 array).
-fn scalar_attr<T: H5Type>(
+pub(crate) fn scalar_attr<T: H5Type>(
     loc: &Location,
     path: &Path,
     name: &str,
@@ -811,7 +820,7 @@ fn scalar_attr<T: H5Type>(
 }
 
 /// A one-dimensional array attribute.
-fn array_attr<T: H5Type>(
+pub(crate) fn array_attr<T: H5Type>(
     loc: &Location,
     path: &Path,
     name: &str,

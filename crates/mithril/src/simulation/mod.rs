@@ -2,6 +2,7 @@
 
 mod block_step;
 pub mod checkpoint;
+pub mod grid_run;
 mod integrators;
 pub mod params;
 
@@ -179,6 +180,13 @@ fn run_from(
     start: Start,
     monitor: &mut dyn Monitor,
 ) -> Result<RunSummary> {
+    if params.grid.enabled() {
+        return match params.simulation.dimensions {
+            1 => grid_run::run_grid::<1>(params, monitor),
+            2 => grid_run::run_grid::<2>(params, monitor),
+            _ => grid_run::run_grid::<3>(params, monitor),
+        };
+    }
     match params.simulation.dimensions {
         1 => build::<1>(params, start)?.run(monitor),
         2 => build::<2>(params, start)?.run(monitor),
