@@ -116,9 +116,10 @@ fn exact_riemann_solver_matches_hllc_on_sod() {
 
 /// One period of a 1D sound wave (A = 1e-3), L1(v)/(cA). Unlimited, the scheme converges at
 /// second order (measured 6.80e-2, 1.72e-2, 4.42e-3 at 32, 64, 128 particles per wavelength:
-/// x3.95, x3.90). The default limiter clips the wave's extrema (9.03e-2, 2.91e-2, 9.15e-3:
-/// x3.1, x3.2). Both are above SPH's 1.01e-2 at 64 (`initial_conditions`): the upwind
-/// Riemann fluxes damp the wave where inviscid SPH does not.
+/// x3.95, x3.90). The default limiter (beta = 1) gives 5.80e-2 and 1.63e-2 at 32 and 64
+/// (x3.55); with beta = 1/2 it clips the extrema harder (9.03e-2, 2.91e-2). All are above
+/// SPH's 1.01e-2 at 64 (`initial_conditions`): the upwind Riemann fluxes damp the wave where
+/// inviscid SPH does not.
 #[test]
 fn sound_wave_converges_at_second_order() {
     let run = |n: usize, limiter: &str| {

@@ -560,3 +560,27 @@ fn a_particle_count_beyond_the_machine_is_refused_before_allocating() {
         "{err}"
     );
 }
+
+#[test]
+fn meshless_settings_are_checked() {
+    assert_eq!(
+        error_of(SOD, &["hydro.slope_beta=3.0"]),
+        "--set hydro.slope_beta=3.0: hydro.slope_beta: must lie in (0, 2], got 3"
+    );
+    let e = error_of(SOD, &["hydro.scheme=\"mfm\"", "time.block_levels=4"]);
+    assert!(e.contains("time.block_levels") && e.contains("mfm"), "{e}");
+    let e = error_of(SOD, &["hydro.scheme=\"mfm\"", "time.integrator=\"rk2\""]);
+    assert!(
+        e.contains("time.integrator") && e.contains("leapfrog_kdk"),
+        "{e}"
+    );
+    let e = error_of(
+        SOD,
+        &[
+            "hydro.scheme=\"mfm\"",
+            "eos.kind=\"isothermal\"",
+            "eos.sound_speed=1.0",
+        ],
+    );
+    assert!(e.contains("hydro.scheme") && e.contains("adiabatic"), "{e}");
+}

@@ -27,6 +27,11 @@ pub struct Params {
     pub riemann_solver: riemann::RiemannSolverKind,
     /// The slope limiter of the meshless schemes' reconstruction.
     pub slope_limiter: meshless::limiter::SlopeLimiter,
+    /// beta of the meshless schemes' per-particle limiter, in (0, 2]: 1 keeps every face value
+    /// within the neighbours' range, smaller values limit harder. A trade-off measured with
+    /// MFM: on the 400/50 Sod tube beta = 1/2 gives L1(rho) 3.45e-3 against 3.98e-3 at 1; on the
+    /// 64^2 Gresho vortex beta = 1 gives L1(v_phi) 0.045 at t = 1 against 0.086 at 1/2.
+    pub slope_beta: f64,
 }
 
 /// `hydro.h_from`: the volume element dV_i whose D-th root sets h_i = eta dV_i^(1/D).
@@ -70,6 +75,7 @@ impl Default for Params {
             h_from: SmoothingFrom::Density,
             riemann_solver: riemann::RiemannSolverKind::Hllc,
             slope_limiter: meshless::limiter::SlopeLimiter::Pairwise,
+            slope_beta: 1.0,
         }
     }
 }
@@ -118,6 +124,11 @@ impl Section for Params {
             self.h_tolerance > 0.0 && self.h_tolerance < 0.1,
             "hydro.h_tolerance",
             || format!("must lie in (0, 0.1), got {}", self.h_tolerance),
+        )?;
+        check(
+            self.slope_beta > 0.0 && self.slope_beta <= 2.0,
+            "hydro.slope_beta",
+            || format!("must lie in (0, 2], got {}", self.slope_beta),
         )?;
         check(self.h_max_iterations >= 1, "hydro.h_max_iterations", || {
             "must be at least 1".into()

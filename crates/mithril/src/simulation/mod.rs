@@ -339,6 +339,7 @@ impl<K: Kernel> FromParameters for MeshlessFiniteMass<K> {
             params.time.courant,
             params.hydro.riemann_solver,
             params.hydro.slope_limiter,
+            params.hydro.slope_beta,
         )
     }
 }

@@ -19,12 +19,6 @@ pub enum SlopeLimiter {
     None,
 }
 
-/// The factor beta of the per-particle limiter: 1 keeps every face value within the
-/// neighbours' range; 1/2 (the conservative end of Hopkins 2015's range) halves that margin.
-/// On the 400/50 Sod tube 1/2 gave the lowest L1 norms of beta = 0.35, 0.5, 0.7, 1 and 2
-/// (L1(rho) 3.45e-3 against 3.98e-3 at beta = 1).
-pub const BETA: f64 = 0.5;
-
 /// The gradient `g` of a quantity with value `q` at the particle, scaled by
 /// alpha = min(1, beta min(q_max - q, q - q_min) / (|g| d)) so that the reconstruction
 /// q + g.dx at any face within distance `d` stays within [q_min, q_max], the range over the

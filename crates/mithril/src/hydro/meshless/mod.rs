@@ -36,7 +36,7 @@ use crate::math::{Matrix, Vector};
 use crate::particles::Particles;
 
 use fields::MeshlessFields;
-use limiter::{BETA, SlopeLimiter, barth_jespersen, pairwise};
+use limiter::{SlopeLimiter, barth_jespersen, pairwise};
 
 /// Meshless finite mass with kernel `K`.
 pub struct MeshlessFiniteMass<K: Kernel> {
@@ -46,6 +46,8 @@ pub struct MeshlessFiniteMass<K: Kernel> {
     pub courant: f64,
     pub solver: RiemannSolverKind,
     pub limiter: SlopeLimiter,
+    /// beta of the per-particle limiter (`hydro.slope_beta`).
+    pub beta: f64,
     _kernel: PhantomData<K>,
 }
 
@@ -56,6 +58,7 @@ impl<K: Kernel> MeshlessFiniteMass<K> {
         courant: f64,
         solver: RiemannSolverKind,
         limiter: SlopeLimiter,
+        beta: f64,
     ) -> Self {
         Self {
             eos,
@@ -63,6 +66,7 @@ impl<K: Kernel> MeshlessFiniteMass<K> {
             courant,
             solver,
             limiter,
+            beta,
             _kernel: PhantomData,
         }
     }
@@ -279,13 +283,13 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for MeshlessFiniteMass<K> {
             let d = 0.5 * g.r_max;
             let range = |r: (f64, f64), q: f64| (r.0.min(q), r.1.max(q));
             let (lo, hi) = range(g.rho_range, rho);
-            grad_rho = barth_jespersen(grad_rho, rho, lo, hi, d, BETA);
+            grad_rho = barth_jespersen(grad_rho, rho, lo, hi, d, self.beta);
             let (lo, hi) = range(g.p_range, pr);
-            grad_p = barth_jespersen(grad_p, pr, lo, hi, d, BETA);
+            grad_p = barth_jespersen(grad_p, pr, lo, hi, d, self.beta);
             for a in 0..D {
                 let row = Vector::from_slice(&grad_v.0[a]);
                 let (lo, hi) = range((g.v_lo[a], g.v_hi[a]), vel[a]);
-                let limited = barth_jespersen(row, vel[a], lo, hi, d, BETA);
+                let limited = barth_jespersen(row, vel[a], lo, hi, d, self.beta);
                 grad_v.0[a] = limited.0;
             }
         }
