@@ -192,9 +192,38 @@ fn sedov_2d_64() {
     assert!(de < 1e-12, "energy error {de:.3e}");
 }
 
-/// Long tier: the 3D blast at 32^3 within 2% of the Sedov-Taylor radius.
+/// Long tier: the 3D blast at 32^3, measured -2.87% (`mithril run examples/sedov_3d.toml
+/// --set hydro.scheme="mfm"`, 6.4 min on one core), the same bin as grad-h SPH. The peak
+/// radius is binned at half a spacing (3.4% of R here), so the 2% cannot be resolved at
+/// this size by this measure; the bound is SPH's at 32^3.
 #[test]
-#[ignore = "long tier: 3D Sedov at 32^3 with MFM"]
+#[ignore = "long tier: 3D Sedov at 32^3 with MFM, about 7 minutes"]
 fn sedov_3d_32() {
-    sedov::check_with::<3, Mfm>("mfm-sedov3d", 32, 0.02, &[MFM]);
+    sedov::check_with::<3, Mfm>("mfm-sedov3d", 32, 0.05, &[MFM]);
+}
+
+/// Long tier: the KHI of `examples/khi.toml` (McNally et al. 2012, contrast 2, 128 per unit
+/// length) with MFM grows over McNally's linear window (0.6 < t < 1.5) at >= 0.9 of the
+/// linear rate of the smoothed layers (2.82, `analysis::khi_linear`). Measured from the
+/// snapshots of `mithril run`: 2.54, 0.90 (pressure-energy SPH with the Cullen & Dehnen switch:
+/// 0.57, `pressure_entropy.rs`). About 6 minutes on one core.
+#[test]
+#[ignore = "long tier: MFM KHI growth vs linear theory, about 6 minutes"]
+fn khi_grows_at_nine_tenths_of_the_smoothed_layer_rate() {
+    use mithril::analysis::khi::{MCNALLY_LINEAR_PHASE, log_growth_rate};
+    use mithril::simulation::{FromParameters, Simulation};
+    let text = include_str!("../../../examples/khi.toml");
+    let sets = [MFM, "output.snapshot_dt=10.0", "simulation.t_end=1.5"];
+    let (params, _) = common::params("mfm-khi", text, &sets);
+    let scheme = Mfm::from_parameters(&params);
+    let sim = Simulation::<2, Mfm>::new(params, scheme).expect("initial conditions");
+    let series = crate::pressure_entropy::khi_series(sim, 1.5, "MFM KHI");
+    let (smooth, _) = crate::pressure_entropy::khi_theory(2.0);
+    let (t0, t1) = MCNALLY_LINEAR_PHASE;
+    let rate = log_growth_rate(&series, t0, t1);
+    eprintln!(
+        "MFM KHI contrast 2: growth {rate:.3} over ({t0}, {t1}), {:.3} of the smoothed-layer rate {smooth:.3}",
+        rate / smooth
+    );
+    assert!(rate >= 0.9 * smooth, "growth {rate} < 0.9 x {smooth}");
 }

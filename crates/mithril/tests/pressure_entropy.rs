@@ -334,7 +334,7 @@ fn isothermal_eos_is_refused() {
 /// The seeded mode's amplitude (McNally et al. 2012 eqs. 10-13, `analysis::khi_mode_amplitude`)
 /// every 0.1 time units from t = 0 to `t_end`, written to `khi_amplitude.csv` in the run's
 /// output folder.
-fn khi_series<S: Hydrodynamics<2>>(
+pub(crate) fn khi_series<S: Hydrodynamics<2>>(
     mut sim: Simulation<2, S>,
     t_end: f64,
     label: &str,
@@ -393,7 +393,7 @@ fn khi_run(name: &str, contrast: f64, scheme: &str, sets: &[&str]) -> Vec<(f64, 
 
 /// The linear growth rate of McNally's smoothed layers at `contrast` (compressible,
 /// `analysis::khi_linear`) and of a sharp interface.
-fn khi_theory(contrast: f64) -> (f64, f64) {
+pub(crate) fn khi_theory(contrast: f64) -> (f64, f64) {
     use mithril::analysis::khi::khi_growth_rate;
     use mithril::analysis::khi_linear::{McNallyLayer, smoothed_growth_rate};
     let k = 4.0 * std::f64::consts::PI;
