@@ -4,7 +4,6 @@
 use crate::common;
 
 use hdf5_metno as hdf5;
-use mithril::analysis::riemann::{PrimitiveState, RiemannProblem};
 use mithril::parameters::Parameters;
 use mithril::simulation::{self, Silent};
 
@@ -32,12 +31,7 @@ fn sod_on_the_grid_from_the_example() {
     assert!((time - 0.2).abs() < 1e-12);
     let rho: Vec<f64> = file.dataset("Grid/Density").unwrap().read_raw().unwrap();
     assert_eq!(rho.len(), 400);
-    let exact = RiemannProblem::new(
-        PrimitiveState::new(1.0, 0.0, 1.0),
-        PrimitiveState::new(0.125, 0.0, 0.1),
-        1.4,
-    )
-    .unwrap();
+    let exact = crate::shock_tubes::sod_exact();
     let (mut l1, mut n) = (0.0, 0);
     for (i, r) in rho.iter().enumerate() {
         let x = -0.5 + (i as f64 + 0.5) / 400.0;
