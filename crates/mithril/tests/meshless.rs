@@ -202,18 +202,17 @@ fn sedov_3d_32() {
     sedov::check_with::<3, Mfm>("mfm-sedov3d", 32, 0.05, &[MFM]);
 }
 
-/// Long tier: the KHI of `examples/khi.toml` (McNally et al. 2012, contrast 2, 128 per unit
-/// length) with MFM grows over McNally's linear window (0.6 < t < 1.5) at >= 0.9 of the
-/// linear rate of the smoothed layers (2.82, `analysis::khi_linear`). Measured from the
-/// snapshots of `mithril run`: 2.54, 0.90 (pressure-energy SPH with the Cullen & Dehnen switch:
+/// Long tier: the KHI of `examples/khi_mfm.toml` (McNally et al. 2012, contrast 2, 128 per
+/// unit length, MFM) grows over McNally's linear window (0.6 < t < 1.5) at >= 0.9 of the
+/// linear rate of the smoothed layers (2.82, `analysis::khi_linear`). Measured: 2.539, 0.901 (pressure-energy SPH with the Cullen & Dehnen switch:
 /// 0.57, `pressure_entropy.rs`). About 6 minutes on one core.
 #[test]
 #[ignore = "long tier: MFM KHI growth vs linear theory, about 6 minutes"]
 fn khi_grows_at_nine_tenths_of_the_smoothed_layer_rate() {
     use mithril::analysis::khi::{MCNALLY_LINEAR_PHASE, log_growth_rate};
     use mithril::simulation::{FromParameters, Simulation};
-    let text = include_str!("../../../examples/khi.toml");
-    let sets = [MFM, "output.snapshot_dt=10.0", "simulation.t_end=1.5"];
+    let text = include_str!("../../../examples/khi_mfm.toml");
+    let sets = ["output.snapshot_dt=10.0"];
     let (params, _) = common::params("mfm-khi", text, &sets);
     let scheme = Mfm::from_parameters(&params);
     let sim = Simulation::<2, Mfm>::new(params, scheme).expect("initial conditions");
