@@ -94,6 +94,22 @@ fn zero_prim<const D: usize>() -> Primitive<D> {
     }
 }
 
+/// The per-axis indices of flat cell `c` in a block of `extent` cells (x fastest).
+#[inline(always)]
+fn cell_index<const D: usize>(mut c: usize, extent: &[usize; D]) -> [usize; D] {
+    std::array::from_fn(|k| {
+        let i = c % extent[k];
+        c /= extent[k];
+        i
+    })
+}
+
+/// Whether per-axis indices `idx` (ghosts included) name an interior cell of a grid of `cells`.
+#[inline(always)]
+fn interior<const D: usize>(idx: &[usize; D], cells: &[usize; D]) -> bool {
+    (0..D).all(|k| idx[k] >= GHOSTS && idx[k] < GHOSTS + cells[k])
+}
+
 impl<const D: usize> Grid<D> {
     /// A grid of `cells` over [lo, hi] with the state `initial(x)` at each cell centre.
     pub fn new(
@@ -149,12 +165,8 @@ impl<const D: usize> Grid<D> {
         self.len() == 0
     }
 
-    fn index_of(&self, mut c: usize) -> [usize; D] {
-        std::array::from_fn(|k| {
-            let i = c % self.extent[k];
-            c /= self.extent[k];
-            i
-        })
+    fn index_of(&self, c: usize) -> [usize; D] {
+        cell_index(c, &self.extent)
     }
 
     fn centre_of(&self, idx: &[usize; D]) -> Vector<D> {
@@ -187,7 +199,7 @@ impl<const D: usize> Grid<D> {
     }
 
     fn is_interior(&self, idx: &[usize; D]) -> bool {
-        (0..D).all(|k| idx[k] >= GHOSTS && idx[k] < GHOSTS + self.cells[k])
+        interior(idx, &self.cells)
     }
 
     /// Interior totals of mass, momentum and energy (times the cell volume).
@@ -360,20 +372,13 @@ impl<const D: usize> Grid<D> {
         let dx = self.dx;
         let cells = self.cells;
         let extent = self.extent;
-        let interior = |mut c: usize| {
-            (0..D).all(|k| {
-                let i = c % extent[k];
-                c /= extent[k];
-                i >= GHOSTS && i < GHOSTS + cells[k]
-            })
-        };
         self.rho
             .par_iter_mut()
             .zip(self.mom.par_iter_mut())
             .zip(self.energy.par_iter_mut())
             .enumerate()
             .for_each(|(c, ((rho, mom), e))| {
-                if !interior(c) {
+                if !interior(&cell_index(c, &extent), &cells) {
                     return;
                 }
                 for k in 0..D {
