@@ -194,29 +194,43 @@ impl Parameters {
         )
     }
 
-    /// The meshless scheme kicks the total energy inside the kick-drift-kick leapfrog with one
-    /// global timestep; the other integrators and block timesteps are not coupled to it yet.
+    /// The meshless schemes kick the total energy (and MFV the mass) inside the
+    /// kick-drift-kick leapfrog with one global timestep; the other integrators and block
+    /// timesteps are not coupled to them yet, nor is MFV to gravity (whose work on moving mass
+    /// needs Hopkins' 2015 sec. 2.9 form).
     fn validate_meshless(&self) -> Result<(), Invalid> {
         use crate::config::check;
-        if self.hydro.scheme != hydro::SchemeKind::Mfm {
+        let scheme = self.hydro.scheme;
+        if !scheme.is_meshless() {
             return Ok(());
         }
+        let name = scheme.name();
         check(
             self.time.integrator == crate::time::IntegratorKind::LeapfrogKdk,
             "time.integrator",
             || {
-                "hydro.scheme = \"mfm\" integrates the total energy with the kick-drift-kick \
-                 leapfrog: set time.integrator = \"leapfrog_kdk\""
-                    .into()
+                format!(
+                    "hydro.scheme = \"{name}\" integrates the total energy with the \
+                     kick-drift-kick leapfrog: set time.integrator = \"leapfrog_kdk\""
+                )
             },
         )?;
         check(self.time.block_levels == 1, "time.block_levels", || {
             format!(
-                "hydro.scheme = \"mfm\" runs on one global timestep for now (its fluxes are not \
-                 yet exchanged between timestep levels): set time.block_levels = 1, not {}",
+                "hydro.scheme = \"{name}\" runs on one global timestep for now (its fluxes are \
+                 not yet exchanged between timestep levels): set time.block_levels = 1, not {}",
                 self.time.block_levels
             )
-        })
+        })?;
+        check(
+            scheme != hydro::SchemeKind::Mfv || !self.gravity.enabled,
+            "gravity.enabled",
+            || {
+                "hydro.scheme = \"mfv\" is not yet coupled to self-gravity (the work done on \
+                 the mass that flows between particles): use hydro.scheme = \"mfm\""
+                    .into()
+            },
+        )
     }
 
     /// A run needs particles of some kind; the figure-eight needs G = 1; stars beside gas move

@@ -27,6 +27,8 @@ mod initial_conditions;
 mod integrators;
 #[path = "meshless.rs"]
 mod meshless;
+#[path = "meshless_finite_volume.rs"]
+mod meshless_finite_volume;
 #[path = "neighbour_search.rs"]
 mod neighbour_search;
 #[path = "output_control.rs"]

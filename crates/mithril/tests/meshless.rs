@@ -6,10 +6,10 @@ use crate::common;
 use crate::sedov;
 use crate::shock_tubes::{self, state};
 
-use mithril::hydro::meshless::MeshlessFiniteMass;
+use mithril::hydro::meshless::Meshless;
 use mithril::kernel::M4;
 
-type Mfm = MeshlessFiniteMass<M4>;
+type Mfm = Meshless<M4>;
 const MFM: &str = "hydro.scheme=\"mfm\"";
 
 const SOD_SPH: &str = include_str!("../../../examples/sod_1d.toml");

@@ -150,6 +150,17 @@ fn sod_meshless_finite_mass() {
     );
 }
 
+/// Meshless finite volume: the particle masses and the mass rates carry across as well.
+#[test]
+fn sod_meshless_finite_volume() {
+    assert_restart_is_exact::<1>(
+        "sod-mfv",
+        SOD,
+        &["simulation.t_end=0.1", "hydro.scheme=\"mfv\""],
+        37,
+    );
+}
+
 #[test]
 fn sod_cullen_dehnen_switch() {
     assert_restart_is_exact::<1>(

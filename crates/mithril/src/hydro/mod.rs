@@ -59,9 +59,30 @@ pub enum SchemeKind {
     /// Meshless finite mass (Hopkins 2015): fixed-mass particles moving with the flow,
     /// exchanging momentum and energy through Riemann problems on effective faces.
     Mfm,
+    /// Meshless finite volume (Hopkins 2015): as MFM on the same faces, but the faces move with
+    /// the mean particle velocity and carry Godunov fluxes of mass as well.
+    Mfv,
     /// No hydrodynamics: collisionless particles moved by gravity alone (N-body), with
     /// Plummer softening `gravity.softening`.
     None,
+}
+
+impl SchemeKind {
+    /// The name `hydro.scheme` spells.
+    pub fn name(self) -> &'static str {
+        match self {
+            SchemeKind::GradhSph => "gradh_sph",
+            SchemeKind::PressureEntropySph => "pressure_entropy_sph",
+            SchemeKind::Mfm => "mfm",
+            SchemeKind::Mfv => "mfv",
+            SchemeKind::None => "none",
+        }
+    }
+
+    /// MFM or MFV.
+    pub fn is_meshless(self) -> bool {
+        matches!(self, SchemeKind::Mfm | SchemeKind::Mfv)
+    }
 }
 
 impl Default for Params {
@@ -94,11 +115,13 @@ impl Params {
             || "\"none\" (collisionless particles) needs gravity.enabled = true".into(),
         )?;
         check(
-            self.scheme != SchemeKind::Mfm || eos.kind == crate::eos::EosKind::Adiabatic,
+            !self.scheme.is_meshless() || eos.kind == crate::eos::EosKind::Adiabatic,
             "hydro.scheme",
             || {
-                "\"mfm\" solves Riemann problems of an ideal gas and needs eos.kind = \"adiabatic\""
-                    .into()
+                format!(
+                    "\"{}\" solves Riemann problems of an ideal gas and needs eos.kind = \"adiabatic\"",
+                    self.scheme.name()
+                )
             },
         )?;
         check(
@@ -137,14 +160,9 @@ impl Section for Params {
             self.h_from == SmoothingFrom::Density || self.scheme == SchemeKind::PressureEntropySph,
             "hydro.h_from",
             || {
-                let scheme = match self.scheme {
-                    SchemeKind::GradhSph => "gradh_sph",
-                    SchemeKind::PressureEntropySph => "pressure_entropy_sph",
-                    SchemeKind::Mfm => "mfm",
-                    SchemeKind::None => "none",
-                };
                 format!(
-                    "\"pressure\" needs hydro.scheme = \"pressure_entropy_sph\", not \"{scheme}\""
+                    "\"pressure\" needs hydro.scheme = \"pressure_entropy_sph\", not \"{}\"",
+                    self.scheme.name()
                 )
             },
         )
@@ -175,6 +193,13 @@ pub mod sph_common;
 use crate::kernel::Kernel;
 use crate::math::{Matrix, Vector};
 use crate::particles::Particles;
+
+/// A particle's mass and velocity as a kick sees them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Motion<const D: usize> {
+    pub mass: f64,
+    pub vel: Vector<D>,
+}
 
 /// What the engine's density loop hands to a scheme for each particle, at the converged h.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -254,18 +279,41 @@ pub trait Hydrodynamics<const D: usize>: Sync + Send {
     /// initial conditions or a checkpoint (a no-op for schemes whose fields are always there).
     fn add_fields(&self, _parts: &mut Particles<D>) {}
 
+    /// Whether the scheme moves mass between particles (meshless finite volume): the leapfrog
+    /// then carries each particle's mass through its kicks with `kick_momentum`.
+    const MASS_FLUX: bool = false;
+
+    /// Mass and velocity of particle `i` after a kick of length `dt` from `from`, with the
+    /// rates of the last force evaluation, which was made at the stored mass `parts.mass[i]`:
+    /// (m, v + a dt) for fixed masses. Schemes with `MASS_FLUX` kick the conserved mass and
+    /// momentum, m' = m + (dm/dt) dt and m' v' = m v + m_i a dt.
+    #[inline(always)]
+    fn kick_momentum(
+        &self,
+        parts: &Particles<D>,
+        i: usize,
+        from: &Motion<D>,
+        dt: f64,
+    ) -> Motion<D> {
+        Motion {
+            mass: from.mass,
+            vel: from.vel + parts.acc[i] * dt,
+        }
+    }
+
     /// The specific internal energy of particle `i` after a kick of length `dt` that takes its
-    /// velocity from `v0` to `v1`, starting from `u`: u + (du/dt) dt for schemes that integrate
-    /// u. Schemes that integrate the total energy (meshless) override it so that the sum of
-    /// m (u + v^2/2) changes only by their antisymmetric pair fluxes.
+    /// mass and velocity from `from` to `to` (`kick_momentum`), starting from `u`:
+    /// u + (du/dt) dt for schemes that integrate u. Schemes that integrate the total energy
+    /// (meshless) override it so that the sum of m (u + v^2/2) changes only by their
+    /// antisymmetric pair fluxes.
     #[inline(always)]
     fn kick_energy(
         &self,
         parts: &Particles<D>,
         i: usize,
         u: f64,
-        _v0: &Vector<D>,
-        _v1: &Vector<D>,
+        _from: &Motion<D>,
+        _to: &Motion<D>,
         dt: f64,
     ) -> f64 {
         u + parts.du_dt[i] * dt

@@ -13,7 +13,7 @@
 
 use super::Simulation;
 use crate::error::Result;
-use crate::hydro::Hydrodynamics;
+use crate::hydro::{Hydrodynamics, Motion};
 use crate::particles::FieldSet;
 
 impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
@@ -22,18 +22,28 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     ///   a_{n+1} = a(x_{n+1}, v*, u*) with v* = v_{n+1/2} + a_n dt/2, u* likewise,
     ///   v_{n+1} = v_{n+1/2} + a_{n+1} dt/2,
     /// and u the same way. Symplectic for velocity-independent forces at fixed dt: the energy
-    /// error of an orbit stays bounded. One force evaluation per step.
+    /// error of an orbit stays bounded. One force evaluation per step. Schemes with mass fluxes
+    /// kick m and m v the same way (`Hydrodynamics::kick_momentum`), with the force evaluated
+    /// at the predicted mass.
     pub(crate) fn step_leapfrog_kdk(&mut self, dt: f64) -> Result<()> {
         let n = self.parts.len();
         let evolve_u = self.evolves_energy();
         self.half.resize(n);
+        if S::MASS_FLUX {
+            self.mass_half.resize(n, 0.0);
+        }
         let b = self.boundary;
         let p = &mut self.parts;
         for i in 0..n {
-            let v0 = p.vel[i];
-            let mut vh = v0 + p.acc[i] * (0.5 * dt);
+            let start = Motion {
+                mass: p.mass[i],
+                vel: p.vel[i],
+            };
+            let half = self.scheme.kick_momentum(p, i, &start, 0.5 * dt);
+            let mut vh = half.vel;
             self.half.u_half[i] = if evolve_u {
-                self.scheme.kick_energy(p, i, p.u[i], &v0, &vh, 0.5 * dt)
+                self.scheme
+                    .kick_energy(p, i, p.u[i], &start, &half, 0.5 * dt)
             } else {
                 p.u[i]
             };
@@ -43,7 +53,16 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             p.h[i] *= (p.div_v[i] * dt / D as f64).exp();
             b.apply_reflecting(&mut p.pos[i], &mut vh, &mut p.acc[i], None);
             self.half.vel_half[i] = vh;
-            p.vel[i] = vh + p.acc[i] * (0.5 * dt);
+            let half = Motion {
+                mass: half.mass,
+                vel: vh,
+            };
+            let predicted = self.scheme.kick_momentum(p, i, &half, 0.5 * dt);
+            p.vel[i] = predicted.vel;
+            if S::MASS_FLUX {
+                self.mass_half[i] = half.mass;
+                p.mass[i] = predicted.mass;
+            }
             if evolve_u {
                 p.u[i] = self.half.u_half[i] + p.du_dt[i] * (0.5 * dt);
             }
@@ -53,12 +72,23 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         self.compute_forces()?;
         let p = &mut self.parts;
         for i in 0..n {
-            let vh = self.half.vel_half[i];
-            p.vel[i] = vh + p.acc[i] * (0.5 * dt);
+            let half = Motion {
+                mass: if S::MASS_FLUX {
+                    self.mass_half[i]
+                } else {
+                    p.mass[i]
+                },
+                vel: self.half.vel_half[i],
+            };
+            let end = self.scheme.kick_momentum(p, i, &half, 0.5 * dt);
+            p.vel[i] = end.vel;
             if evolve_u {
-                p.u[i] =
-                    self.scheme
-                        .kick_energy(p, i, self.half.u_half[i], &vh, &p.vel[i], 0.5 * dt);
+                p.u[i] = self
+                    .scheme
+                    .kick_energy(p, i, self.half.u_half[i], &half, &end, 0.5 * dt);
+            }
+            if S::MASS_FLUX {
+                p.mass[i] = end.mass;
             }
         }
         Ok(())

@@ -26,7 +26,7 @@ use crate::gravity::module::SelfGravity;
 use crate::gravity::solver::{KernelLaw, PlummerLaw};
 use crate::hydro::collisionless::Collisionless;
 use crate::hydro::gradh_sph::GradhSph;
-use crate::hydro::meshless::MeshlessFiniteMass;
+use crate::hydro::meshless::{Meshless, Method};
 use crate::hydro::pressure_entropy_sph::PressureEntropySph;
 use crate::hydro::{DensitySums, Hydrodynamics, SchemeKind};
 use crate::io::conserved::{Conserved, ConservedLog};
@@ -136,6 +136,8 @@ pub struct Simulation<const D: usize, S: Hydrodynamics<D>> {
     /// a_n and du/dt_n saved by the RK2 and predictor-corrector predictors.
     pub(crate) acc_start: Vec<Vector<D>>,
     pub(crate) du_start: Vec<f64>,
+    /// The kick-drift-kick leapfrog's half-step masses under mass fluxes (within one step).
+    pub(crate) mass_half: Vec<f64>,
     /// Block-timestep state (`time.block_levels` > 1).
     pub block: crate::time::block::BlockState,
     /// The optional physics in use (self-gravity), called at their hooks each step.
@@ -279,7 +281,7 @@ fn build_with<const D: usize, K: Kernel>(
         SchemeKind::PressureEntropySph => {
             Box::new(start_with::<D, PressureEntropySph<K>>(params, start)?)
         }
-        SchemeKind::Mfm => Box::new(start_with::<D, MeshlessFiniteMass<K>>(params, start)?),
+        SchemeKind::Mfm | SchemeKind::Mfv => Box::new(start_with::<D, Meshless<K>>(params, start)?),
         SchemeKind::None => Box::new(start_with::<D, Collisionless<K>>(params, start)?),
     })
 }
@@ -331,9 +333,15 @@ impl<K: Kernel> FromParameters for PressureEntropySph<K> {
     }
 }
 
-impl<K: Kernel> FromParameters for MeshlessFiniteMass<K> {
+impl<K: Kernel> FromParameters for Meshless<K> {
     fn from_parameters(params: &Parameters) -> Self {
-        MeshlessFiniteMass::new(
+        let method = if params.hydro.scheme == SchemeKind::Mfv {
+            Method::FiniteVolume
+        } else {
+            Method::FiniteMass
+        };
+        Meshless::new(
+            method,
             params.eos.build(),
             params.eos.gamma,
             params.time.courant,
@@ -474,6 +482,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             half: Default::default(),
             acc_start: Vec::new(),
             du_start: Vec::new(),
+            mass_half: Vec::new(),
             block: Default::default(),
             modules,
             relaxed: false,

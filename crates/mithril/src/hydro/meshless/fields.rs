@@ -20,5 +20,10 @@ crate::field_set! {
         hydro_acc: Vector<D> = Vector::zero() => units(Units::ACCELERATION);
         /// d(u + v^2/2)/dt from the face fluxes: the specific total-energy rate.
         de_dt: f64 = 0.0 => units(Units::SPECIFIC_ENERGY_RATE);
+        /// dm/dt from the face mass fluxes (finite volume; zero for finite mass).
+        dm_dt: f64 = 0.0 => units(Units::MASS_RATE);
+        /// The mass at which the rates were evaluated (the predicted mass of the step's force
+        /// evaluation): the momentum and energy rates are `hydro_acc` and `de_dt` times it.
+        rate_mass: f64 = 0.0 => units(Units::MASS);
     }
 }

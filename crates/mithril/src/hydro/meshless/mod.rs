@@ -1,6 +1,7 @@
-//! Meshless finite mass (MFM; Hopkins 2015, GIZMO; Lanson & Vila 2008): particles that carry
-//! fixed masses and move with the flow, and exchange momentum and energy through effective
-//! faces with the pair's Riemann solution instead of SPH's pressure and viscosity terms.
+//! The meshless schemes of Hopkins (2015, GIZMO; Lanson & Vila 2008): particles that move with
+//! the flow and exchange conserved quantities through effective faces with the pair's Riemann
+//! solution instead of SPH's pressure and viscosity terms. Meshless finite mass (MFM) keeps the
+//! masses fixed; meshless finite volume (MFV) also moves mass through the faces.
 //!
 //! Each step, after the engine's density loop (h from the number density, h_i = eta V_i^(1/D)):
 //!
@@ -13,13 +14,17 @@
 //! * flux pass: the effective face A_ij = V_i psi~_j(x_i) - V_j psi~_i(x_j) with
 //!   psi~_j(x_i) = B_i (x_j - x_i) psi_j(x_i) (eq. 18), the primitives reconstructed linearly to
 //!   the mid-point face, the Riemann problem along A_ij in the frame of the face velocity
-//!   (v_i + v_j)/2, and the MFM fluxes of a face that moves with the contact (no mass flux):
-//!   dp_i/dt = -sum_j p* A_ij, dE_i/dt = -sum_j p* (v_face . A_ij + u* |A_ij|) (sec. 2.5).
+//!   w = (v_i + v_j)/2, and then
+//!   - MFM: the fluxes of a face that moves with the contact (no mass flux),
+//!     dp_i/dt = -sum_j p* A_ij, dE_i/dt = -sum_j p* (w . A_ij + u* |A_ij|) (sec. 2.5);
+//!   - MFV: the Godunov flux F' sampled at the face in its own frame, boosted to the lab frame
+//!     (F_m = F'_m, F_p = F'_p + w F'_m, F_E = F'_E + w . F'_p + |w|^2 F'_m / 2; Hopkins 2015
+//!     sec. 2.4), with dQ_i/dt = -sum_j F_Q |A_ij| for Q = m, p, E.
 //!
-//! A_ji = -A_ij and the Riemann solution is mirror-symmetric, so momentum and total energy
-//! change only by antisymmetric pair terms. The driver's leapfrog kicks the total energy
-//! (`kick_energy`), so the sum of m (u + v^2/2) is conserved to round-off, not only in the
-//! semi-discrete equations. The leapfrog's kicks are time-centred about the flux evaluation, as
+//! A_ji = -A_ij and the Riemann solution is mirror-symmetric, so mass, momentum and total
+//! energy change only by antisymmetric pair terms. The driver's leapfrog kicks the total energy
+//! (`kick_energy`) and, for MFV, the mass and momentum (`kick_momentum`), so the sums of m,
+//! m v and m (u + v^2/2) are conserved to round-off, not only in the semi-discrete equations. The leapfrog's kicks are time-centred about the flux evaluation, as
 //! MUSCL-Hancock's half-step prediction is for a forward Euler update, so no separate
 //! half-step prediction of the face states is made.
 
@@ -29,8 +34,8 @@ pub mod limiter;
 use std::marker::PhantomData;
 
 use crate::eos::Eos;
-use crate::hydro::riemann::{FaceState, RiemannSolverKind};
-use crate::hydro::{DensitySums, Hydrodynamics};
+use crate::hydro::riemann::{FaceState, Primitive, RiemannSolverKind};
+use crate::hydro::{DensitySums, Hydrodynamics, Motion};
 use crate::kernel::Kernel;
 use crate::math::{Matrix, Vector};
 use crate::particles::Particles;
@@ -38,8 +43,20 @@ use crate::particles::Particles;
 use fields::MeshlessFields;
 use limiter::{SlopeLimiter, barth_jespersen, pairwise};
 
-/// Meshless finite mass with kernel `K`.
-pub struct MeshlessFiniteMass<K: Kernel> {
+/// Which of the two meshless methods (Hopkins 2015 sec. 2.4-2.5).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Meshless finite mass: faces move with the contact, no mass flux.
+    FiniteMass,
+    /// Meshless finite volume: faces move with the mean particle velocity, and mass flows.
+    FiniteVolume,
+}
+
+/// A meshless scheme with kernel `K`. The method is a run-time choice: it selects one of two
+/// flux formulas per pair (a branch that never changes within a run) rather than doubling the
+/// number of monomorphised simulations.
+pub struct Meshless<K: Kernel> {
+    pub method: Method,
     pub eos: Eos,
     /// Adiabatic index of the Riemann problem (the ideal gas of `eos`).
     pub gamma: f64,
@@ -51,8 +68,9 @@ pub struct MeshlessFiniteMass<K: Kernel> {
     _kernel: PhantomData<K>,
 }
 
-impl<K: Kernel> MeshlessFiniteMass<K> {
+impl<K: Kernel> Meshless<K> {
     pub fn new(
+        method: Method,
         eos: Eos,
         gamma: f64,
         courant: f64,
@@ -61,6 +79,7 @@ impl<K: Kernel> MeshlessFiniteMass<K> {
         beta: f64,
     ) -> Self {
         Self {
+            method,
             eos,
             gamma,
             courant,
@@ -121,9 +140,10 @@ impl<const D: usize> Default for GradientSums<D> {
     }
 }
 
-/// The flux pass's sums: -sum_j p* A_ij and -sum_j p* (v_face . A_ij + u* |A_ij|).
+/// The flux pass's sums: the rates of mass (MFV only), momentum and total energy.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct FluxSums<const D: usize> {
+    mass: f64,
     momentum: Vector<D>,
     energy: f64,
     v_signal: f64,
@@ -146,7 +166,7 @@ fn extend(range: &mut (f64, f64), q: f64) {
     range.1 = range.1.max(q);
 }
 
-impl<K: Kernel> MeshlessFiniteMass<K> {
+impl<K: Kernel> Meshless<K> {
     /// The primitives reconstructed from particle `own` to the mid-point face at offset
     /// `half` = x_face - x_own, limited against the neighbour's values, and the flag whether
     /// they are physical (positive density and pressure).
@@ -176,13 +196,15 @@ impl<K: Kernel> MeshlessFiniteMass<K> {
     }
 }
 
-impl<K: Kernel, const D: usize> Hydrodynamics<D> for MeshlessFiniteMass<K> {
+impl<K: Kernel, const D: usize> Hydrodynamics<D> for Meshless<K> {
     type Kernel = K;
     type Packed = Packed<D>;
     type ForceAcc = FluxSums<D>;
     type GradientAcc = GradientSums<D>;
     const WEIGHTED_DENSITY: bool = true;
     const GRADIENT_PASS: bool = true;
+    /// For MFV; MFM's kicks leave the mass as it is.
+    const MASS_FLUX: bool = true;
 
     /// Unit weights: the weighted density sum is the number density omega_i.
     fn density_weight(&self, _parts: &Particles<D>, _j: usize) -> f64 {
@@ -346,47 +368,109 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for MeshlessFiniteMass<K> {
             p: p_r,
             c: (g * p_r / rho_r).sqrt(),
         };
-        let star = self.solver.star(&left, &right, g);
-        acc.momentum -= area_vec * star.pressure;
-        acc.energy -= star.pressure * (v_face.dot(&area_vec) + star.velocity * area);
+        match self.method {
+            Method::FiniteMass => {
+                let star = self.solver.star(&left, &right, g);
+                acc.momentum -= area_vec * star.pressure;
+                acc.energy -= star.pressure * (v_face.dot(&area_vec) + star.velocity * area);
+            }
+            Method::FiniteVolume => {
+                let prim = |rho: f64, v: Vector<D>, p: f64| Primitive {
+                    rho,
+                    v: v - v_face,
+                    p,
+                };
+                let f = self
+                    .solver
+                    .flux(&prim(rho_l, v_l, p_l), &prim(rho_r, v_r, p_r), &n, g);
+                let energy = f.energy + v_face.dot(&f.momentum) + 0.5 * v_face.norm2() * f.mass;
+                acc.mass -= f.mass * area;
+                acc.momentum -= (f.momentum + v_face * f.mass) * area;
+                acc.energy -= energy * area;
+            }
+        }
         // Signal velocity c_i + c_j - min(0, v_ij . x_ij / r) (Monaghan 1997 form).
         let approach = ((pi.vel - pj.vel).dot(&dx) / r).min(0.0);
         acc.v_signal = acc.v_signal.max(pi.sound_speed + pj.sound_speed - approach);
     }
 
+    /// Stores the rates: a = (dp/dt)/m and de/dt = (dE/dt)/m per unit of the mass at which
+    /// they were evaluated, dm/dt, and du/dt = de/dt - v . a + (v^2/2 - u) (dm/dt)/m (from
+    /// m u = E - |m v|^2 / 2m) for the leapfrog's prediction of u.
     fn finish_force(&self, p: &mut Particles<D>, i: usize, acc: &FluxSums<D>) {
         let m = p.mass[i];
         let a = acc.momentum / m;
         let de_dt = acc.energy / m;
+        let v = p.vel[i];
         p.acc[i] = a;
-        p.du_dt[i] = de_dt - p.vel[i].dot(&a);
+        p.du_dt[i] = de_dt - v.dot(&a) + (0.5 * v.norm2() - p.u[i]) * acc.mass / m;
         p.v_signal[i] = acc.v_signal;
         let f = fields_mut(p);
         f.hydro_acc[i] = a;
         f.de_dt[i] = de_dt;
+        f.dm_dt[i] = acc.mass;
+        f.rate_mass[i] = m;
     }
 
-    /// u' = u + (de/dt - v_mean . a_hydro) dt, with v_mean the kick's mean velocity: then
+    /// MFV: m' = m + (dm/dt) dt and m' v' = m v + m_r a dt, with m_r the mass the rates were
+    /// evaluated at (`rate_mass`; a may include other forces). MFM: v' = v + a dt.
+    #[inline(always)]
+    fn kick_momentum(&self, p: &Particles<D>, i: usize, from: &Motion<D>, dt: f64) -> Motion<D> {
+        match self.method {
+            Method::FiniteMass => Motion {
+                mass: from.mass,
+                vel: from.vel + p.acc[i] * dt,
+            },
+            Method::FiniteVolume => {
+                let f = fields(p);
+                let mass = from.mass + f.dm_dt[i] * dt;
+                let momentum = from.vel * from.mass + p.acc[i] * (f.rate_mass[i] * dt);
+                Motion {
+                    mass,
+                    vel: momentum / mass,
+                }
+            }
+        }
+    }
+
+    /// MFM: u' = u + (de/dt - v_mean . a_hydro) dt, with v_mean the kick's mean velocity: then
     /// m (u' + v1^2/2) - m (u + v0^2/2) = m (de/dt) dt for a kick by the hydro acceleration
     /// alone (v1 - v0 = a_hydro dt), and other forces' work does not enter u.
+    /// MFV: E' = m (u + v^2/2) + m_r (de/dt + v_mean . g) dt with g = a - a_hydro the other
+    /// forces, and u' = E'/m' - v'^2/2.
     #[inline(always)]
     fn kick_energy(
         &self,
         p: &Particles<D>,
         i: usize,
         u: f64,
-        v0: &Vector<D>,
-        v1: &Vector<D>,
+        from: &Motion<D>,
+        to: &Motion<D>,
         dt: f64,
     ) -> f64 {
         let f = fields(p);
-        let v_mean = (*v0 + *v1) * 0.5;
-        u + (f.de_dt[i] - v_mean.dot(&f.hydro_acc[i])) * dt
+        let v_mean = (from.vel + to.vel) * 0.5;
+        match self.method {
+            Method::FiniteMass => u + (f.de_dt[i] - v_mean.dot(&f.hydro_acc[i])) * dt,
+            Method::FiniteVolume => {
+                let other = p.acc[i] - f.hydro_acc[i];
+                let e = from.mass * (u + 0.5 * from.vel.norm2())
+                    + f.rate_mass[i] * (f.de_dt[i] + v_mean.dot(&other)) * dt;
+                e / to.mass - 0.5 * to.vel.norm2()
+            }
+        }
     }
 
-    /// The Courant condition (`hydro::courant_timestep`).
+    /// The Courant condition (`hydro::courant_timestep`), and for MFV no more than a quarter
+    /// of the mass lost in one step.
     fn timestep(&self, p: &Particles<D>, i: usize) -> f64 {
-        crate::hydro::courant_timestep(self.courant, p, i)
+        let dt = crate::hydro::courant_timestep(self.courant, p, i);
+        let dm_dt = fields(p).dm_dt[i];
+        if dm_dt < 0.0 {
+            dt.min(0.25 * p.mass[i] / -dm_dt)
+        } else {
+            dt
+        }
     }
 
     fn predicted(&self, p: &mut Particles<D>, i: usize) {
