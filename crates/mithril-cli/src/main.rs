@@ -103,6 +103,15 @@ enum Command {
         /// Output folder for report.md, the figures and the runs' snapshots.
         #[arg(long, default_value = "validation")]
         out: PathBuf,
+        /// Hydro schemes run side by side on each hydrodynamics problem, reported with their
+        /// error norms and CPU times (comma-separated `hydro.scheme` names, or `none`).
+        #[arg(
+            long,
+            value_delimiter = ',',
+            value_name = "SCHEME",
+            default_value = "gradh_sph,pressure_entropy_sph,mfm,mfv"
+        )]
+        schemes: Vec<String>,
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
@@ -403,6 +412,7 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             full,
             only,
             out,
+            schemes,
             threads,
         } => {
             set_threads(threads)?;
@@ -411,7 +421,8 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             } else {
                 mithril::validation::Tier::Quick
             };
-            validate::run(tier, &only, &out)?;
+            let schemes = validate::parse_schemes(&schemes)?;
+            validate::run(tier, &only, &schemes, &out)?;
         }
         Command::Check { params, set } => {
             let p = Parameters::load(&params, &set)?;

@@ -6,7 +6,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, Result, anyhow, bail};
-use mithril::validation::{self, Bound, Figure, Problem, ProblemResult, Tier};
+use mithril::hydro::SchemeKind;
+use mithril::validation::{self, Bound, Comparison, Figure, Problem, ProblemResult, Tier};
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
@@ -14,9 +15,34 @@ use plotters::style::FontStyle;
 /// figures need no system font library.
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
-/// Runs the problems named in `only` (all if empty) at `tier`, writes the report and figures
-/// into `out`, and fails if any check fails or any problem stops with an error.
-pub fn run(tier: Tier, only: &[String], out: &Path) -> Result<()> {
+/// The schemes of `--schemes`: `hydro.scheme` names, or `none` for no side-by-side runs.
+pub fn parse_schemes(names: &[String]) -> Result<Vec<SchemeKind>> {
+    if names.len() == 1 && names[0] == "none" {
+        return Ok(Vec::new());
+    }
+    names
+        .iter()
+        .map(|name| {
+            validation::ALL_SCHEMES
+                .iter()
+                .copied()
+                .find(|s| s.name() == name)
+                .ok_or_else(|| {
+                    let known: Vec<&str> =
+                        validation::ALL_SCHEMES.iter().map(|s| s.name()).collect();
+                    anyhow!(
+                        "--schemes: unknown scheme `{name}`; known: {}, or none",
+                        known.join(", ")
+                    )
+                })
+        })
+        .collect()
+}
+
+/// Runs the problems named in `only` (all if empty) at `tier`, the hydrodynamics problems
+/// also with each of `schemes` side by side, writes the report and figures into `out`, and
+/// fails if any check fails or any problem stops with an error.
+pub fn run(tier: Tier, only: &[String], schemes: &[SchemeKind], out: &Path) -> Result<()> {
     let selected: Vec<&Problem> = if only.is_empty() {
         validation::problems().iter().collect()
     } else {
@@ -36,7 +62,7 @@ pub fn run(tier: Tier, only: &[String], out: &Path) -> Result<()> {
     let mut results: Vec<std::result::Result<ProblemResult, (String, String)>> = Vec::new();
     for p in &selected {
         eprintln!("mithril: validate: {} ({})", p.name, p.description);
-        match p.run(tier, &work) {
+        match p.run(tier, &work, schemes) {
             Ok(r) if r.skipped.is_some() => {
                 eprintln!("  skipped: {}", r.skipped.as_deref().unwrap_or_default());
                 results.push(Ok(r));
@@ -57,6 +83,12 @@ pub fn run(tier: Tier, only: &[String], out: &Path) -> Result<()> {
                 eprintln!("  {} particles, {:.1} s", r.particles, r.wall_time);
                 let png = out.join(format!("{}.png", r.name));
                 plot(&r.figure, &png).with_context(|| format!("cannot draw {}", png.display()))?;
+                if let Some(c) = &r.comparison {
+                    print_comparison(c);
+                    let png = out.join(format!("{}_schemes.png", r.name));
+                    plot(&c.figure, &png)
+                        .with_context(|| format!("cannot draw {}", png.display()))?;
+                }
                 results.push(Ok(r));
             }
             Err(e) => {
@@ -86,6 +118,56 @@ pub fn run(tier: Tier, only: &[String], out: &Path) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The side-by-side runs on standard error, one line per scheme.
+fn print_comparison(c: &Comparison) {
+    eprintln!("  schemes side by side: {} | CPU s", c.norms.join(" | "));
+    for run in &c.runs {
+        let label = validation::scheme_label(run.scheme);
+        match &run.error {
+            Some(e) => eprintln!("    {label:<20} did not run: {e}"),
+            None => {
+                let values: Vec<String> = run.values.iter().map(|v| format!("{v:.3e}")).collect();
+                eprintln!(
+                    "    {label:<20} {} | {:.2}",
+                    values.join(" | "),
+                    run.cpu_seconds
+                );
+            }
+        }
+    }
+}
+
+/// The report's side-by-side table of one problem.
+fn comparison_table(s: &mut String, name: &str, c: &Comparison) {
+    let _ = writeln!(s, "### {name}\n");
+    let _ = writeln!(s, "| scheme | {} | CPU time |", c.norms.join(" | "));
+    let _ = writeln!(s, "|---|{}---|", "---|".repeat(c.norms.len()));
+    for run in &c.runs {
+        let label = validation::scheme_label(run.scheme);
+        match &run.error {
+            Some(e) => {
+                let e = e.replace('|', "/").replace('\n', " ");
+                let _ = writeln!(
+                    s,
+                    "| {label} | did not run: {e} |{} {:.2} s |",
+                    " |".repeat(c.norms.len().saturating_sub(1)),
+                    run.cpu_seconds
+                );
+            }
+            None => {
+                let values: Vec<String> = run.values.iter().map(|v| format!("{v:.3e}")).collect();
+                let _ = writeln!(
+                    s,
+                    "| {label} | {} | {:.2} s |",
+                    values.join(" | "),
+                    run.cpu_seconds
+                );
+            }
+        }
+    }
+    let _ = writeln!(s, "\n![{name}, all schemes]({name}_schemes.png)\n");
 }
 
 fn bound_symbol(b: Bound) -> &'static str {
@@ -172,6 +254,28 @@ fn report(
             let _ = writeln!(s, "\n  ![{}]({}.png)\n", p.name, p.name);
         }
     }
+    let compared: Vec<(&str, &Comparison)> = results
+        .iter()
+        .filter_map(|r| match r {
+            Ok(r) => r.comparison.as_ref().map(|c| (r.name.as_str(), c)),
+            Err(_) => None,
+        })
+        .collect();
+    if !compared.is_empty() {
+        let _ = writeln!(s, "\n## Schemes side by side\n");
+        let _ = writeln!(
+            s,
+            "Each problem's set-up run with every scheme asked for (`--schemes`) on the same \
+             particles: the SPH schemes with the problem's viscosity, the meshless ones (MFM, \
+             MFV; Hopkins 2015) with HLLC faces and the pairwise slope limiter on the \
+             kick-drift-kick leapfrog with one global timestep. The values are reported, not \
+             checked (each scheme's thresholds are in its tests); the CPU time is that of the \
+             whole process over the run, all threads.\n"
+        );
+        for (name, c) in compared {
+            comparison_table(&mut s, name, c);
+        }
+    }
     s
 }
 
@@ -222,7 +326,14 @@ fn plot(fig: &Figure, path: &Path) -> Result<()> {
         .axis_desc_style(("sans-serif", 17))
         .draw()
         .map_err(|e| err(&e))?;
-    let colours = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), GREEN, BLACK];
+    let colours = [
+        RGBColor(31, 119, 180),
+        RGBColor(214, 39, 40),
+        RGBColor(44, 160, 44),
+        RGBColor(255, 127, 14),
+        RGBColor(148, 103, 189),
+        BLACK,
+    ];
     // Lines (exact solutions) first, so that the particles stay visible on top of them.
     let order = (0..fig.series.len())
         .filter(|&k| !fig.series[k].points)

@@ -1,7 +1,8 @@
 //! `mithril validate --quick` end to end: the binary runs every problem at CI size, exits 0,
 //! writes `report.md` with a passing row for every check (or an "info" row for a value
 //! reported without a threshold, or one "skipped" row for a full-tier-only problem) and one
-//! valid PNG per problem that ran.
+//! valid PNG per problem that ran; and, for the hydrodynamics problems, the table and figure of
+//! the four schemes side by side with their CPU times.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -37,7 +38,10 @@ fn validate_quick_passes_and_writes_report_and_figures() {
     // Table rows: "| name | N | ... | pass/fail | ...". A row with a test name starts a
     // problem; every row (one per check) must pass, be reported only, or mark a skipped
     // (full-only) problem.
-    let rows: Vec<Vec<&str>> = report
+    let (checks, side_by_side) = report
+        .split_once("## Schemes side by side")
+        .expect("the report has the side-by-side section");
+    let rows: Vec<Vec<&str>> = checks
         .lines()
         .filter(|l| l.starts_with("| ") && !l.starts_with("| test"))
         .map(|l| l.split('|').map(str::trim).collect())
@@ -64,6 +68,45 @@ fn validate_quick_passes_and_writes_report_and_figures() {
         rows.iter().filter(|r| r[6] == "pass").count() >= 8,
         "too few checked rows"
     );
+    // One table per compared problem, one row per scheme with its CPU time (or why it did not
+    // run: MFV is not coupled to gravity, Evrard).
+    let compared = [
+        "sod",
+        "toro1",
+        "toro2",
+        "toro3",
+        "soundwave",
+        "sedov2d",
+        "noh2d",
+        "gresho",
+        "square",
+        "evrard",
+    ];
+    for name in compared {
+        let table = side_by_side
+            .split(&format!("### {name}\n"))
+            .nth(1)
+            .unwrap_or_else(|| panic!("no side-by-side table for {name}"));
+        let table: Vec<&str> = table
+            .lines()
+            .skip_while(|l| l.is_empty())
+            .take_while(|l| l.starts_with('|'))
+            .collect();
+        for label in ["grad-h SPH", "pressure-energy SPH", "MFM", "MFV"] {
+            let row = table
+                .iter()
+                .find(|r| r.starts_with(&format!("| {label} |")))
+                .unwrap_or_else(|| panic!("{name}: no row for {label}"));
+            assert!(row.ends_with(" s |"), "{name}: {row}");
+        }
+        let png = out.join(format!("{name}_schemes.png"));
+        let bytes = std::fs::read(&png).unwrap_or_else(|_| panic!("{} missing", png.display()));
+        assert_eq!(png_size(&bytes), Some((960, 640)), "{}", png.display());
+    }
+    // The 1D problems run with every scheme (no "did not run" rows).
+    let sod = side_by_side.split("### sod\n").nth(1).unwrap();
+    let sod = &sod[..sod.find("![").unwrap()];
+    assert!(!sod.contains("did not run"), "{sod}");
     for name in problems {
         let png = out.join(format!("{name}.png"));
         let bytes = std::fs::read(&png).unwrap_or_else(|_| panic!("{} missing", png.display()));
@@ -98,6 +141,24 @@ fn validate_rejects_an_unknown_problem_name() {
     assert!(!output.status.success());
     assert!(
         stderr.contains("unknown problem `nosuch`") && stderr.contains("toro3"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn validate_rejects_an_unknown_scheme() {
+    let out = std::env::temp_dir()
+        .join("mithril-tests")
+        .join("validate_unknown_scheme");
+    let output = Command::new(env!("CARGO_BIN_EXE_mithril"))
+        .args(["validate", "--only", "sod", "--schemes", "mfm,sph", "--out"])
+        .arg(&out)
+        .output()
+        .expect("mithril runs");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(
+        stderr.contains("unknown scheme `sph`") && stderr.contains("pressure_entropy_sph"),
         "{stderr}"
     );
 }

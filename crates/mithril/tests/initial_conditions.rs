@@ -83,6 +83,24 @@ fn gresho_vortex_stays_near_steady_state() {
 /// 60 across: shell density 14.18, shock radius 0.225 (ring width 0.01).
 #[test]
 fn noh_2d_shock_position_and_compression() {
+    let (rho_shell, r_shock, rs, _) =
+        noh_2d_60::<mithril::hydro::gradh_sph::GradhSph<mithril::kernel::M4>>("noh_2d_60", &[]);
+    assert!(
+        (rho_shell / 16.0 - 1.0).abs() < 0.2,
+        "shell density {rho_shell}"
+    );
+    assert!((r_shock / rs - 1.0).abs() < 0.15, "shock radius {r_shock}");
+}
+
+/// The 2D Noh implosion, 60 particles across, to t = 0.6 with scheme `S` (selected by
+/// `extra`): the mean density of the shocked shell 0.4 r_s < r < 0.8 r_s (away from the
+/// wall-heated centre and the smeared shock), the shock radius where rho first falls below the
+/// midpoint of the pre-shock density there and 16, going outwards in thin rings, the exact
+/// shock radius, and the relative total-energy error.
+pub(crate) fn noh_2d_60<S>(name: &str, extra: &[&str]) -> (f64, f64, f64, f64)
+where
+    S: mithril::hydro::Hydrodynamics<2> + mithril::simulation::FromParameters,
+{
     use mithril::analysis::Noh;
     let text = r#"
 [simulation]
@@ -94,7 +112,7 @@ snapshot_dt = 1.0
 kind = "noh"
 resolution = 60
 "#;
-    let (sim, _) = common::run::<2>("noh_2d_60", text, &[]);
+    let (sim, summary) = common::run_with::<2, S>(name, text, extra);
     let noh = Noh {
         gamma: 5.0 / 3.0,
         dim: 2,
@@ -102,9 +120,6 @@ resolution = 60
     };
     let p = &sim.parts;
     let rs = noh.shock_radius(sim.time);
-    // Mean density of the shocked shell 0.4 r_s < r < 0.8 r_s (away from the wall-heated
-    // centre and the smeared shock), and the shock radius where rho first falls below the
-    // midpoint of the pre-shock density there and 16, going outwards in thin rings.
     let shell: Vec<f64> = (0..p.len())
         .filter(|&i| (0.4 * rs..0.8 * rs).contains(&p.pos[i].norm()))
         .map(|i| p.rho[i])
@@ -123,15 +138,13 @@ resolution = 60
         .find(|&k| rings[k].1 > 0 && rings[k].0 / (rings[k].1 as f64) < mid)
         .map(|k| (k as f64 + 0.5) * 0.01)
         .unwrap_or(f64::NAN);
+    let de = common::energy_error(&summary);
     println!(
-        "Noh 2D, 60 across, t = {}: shell density {rho_shell:.3} (exact 16), shock at {r_shock:.3} (exact {rs:.3})",
+        "{name}: Noh 2D, 60 across, t = {}: shell density {rho_shell:.3} (exact 16), shock at \
+         {r_shock:.3} (exact {rs:.3}), energy error {de:.2e}",
         sim.time
     );
-    assert!(
-        (rho_shell / 16.0 - 1.0).abs() < 0.2,
-        "shell density {rho_shell}"
-    );
-    assert!((r_shock / rs - 1.0).abs() < 0.15, "shock radius {r_shock}");
+    (rho_shell, r_shock, rs, de)
 }
 
 /// The square test at low resolution over t = 0.2: the dense square stays at its density with

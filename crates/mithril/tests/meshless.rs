@@ -226,3 +226,20 @@ fn khi_grows_at_nine_tenths_of_the_smoothed_layer_rate() {
     );
     assert!(rate >= 0.9 * smooth, "growth {rate} < 0.9 x {smooth}");
 }
+
+/// The 2D Noh implosion at 60 across: the shell closer to 16 and the shock closer to r_s than
+/// grad-h SPH's on the same particles (measured: MFM shell -6.5%, shock +7.5%; SPH -11.4%,
+/// +12.5%, `initial_conditions.rs`), with total energy to round-off (measured 3.6e-14: MFM's
+/// energy kick works on u and keeps the cold inflow's thermal energy without a dual-energy
+/// switch).
+#[test]
+fn noh_2d_is_closer_to_the_exact_shell_than_sph() {
+    let (rho_shell, r_shock, rs, de) =
+        crate::initial_conditions::noh_2d_60::<Mfm>("mfm-noh2d", &[MFM]);
+    assert!(
+        (rho_shell / 16.0 - 1.0).abs() < 0.1,
+        "shell density {rho_shell}"
+    );
+    assert!((r_shock / rs - 1.0).abs() < 0.1, "shock radius {r_shock}");
+    assert!(de < 1e-12, "energy error {de:.3e}");
+}

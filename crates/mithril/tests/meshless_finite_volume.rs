@@ -159,3 +159,21 @@ fn sedov_2d_64() {
     let de = sedov::check_with::<2, Mfv>("mfv-sedov2d", 64, 0.05, &[MFV]);
     assert!(de < 1e-12, "energy error {de:.3e}");
 }
+
+/// The 2D Noh implosion at 60 across (cold inflow at Mach ~ 500): within SPH's thresholds for
+/// the shell density (20% of 16) and the shock radius (15%). The dual-energy switch
+/// (`hydro.dual_energy_eta`, default 1e-3) carries the inflow's thermal energy; without it a
+/// few particles' u falls to round-off by t = 0.08 and the timestep collapses. Measured:
+/// shell -9.9%, shock +12.5%, total energy 6.9e-3 (the switch trades exact conservation in
+/// the inflow for a positive u there).
+#[test]
+fn noh_2d_runs_with_the_dual_energy_switch() {
+    let (rho_shell, r_shock, rs, de) =
+        crate::initial_conditions::noh_2d_60::<Mfv>("mfv-noh2d", &[MFV]);
+    assert!(
+        (rho_shell / 16.0 - 1.0).abs() < 0.2,
+        "shell density {rho_shell}"
+    );
+    assert!((r_shock / rs - 1.0).abs() < 0.15, "shock radius {r_shock}");
+    assert!(de < 1e-2, "energy error {de:.3e}");
+}

@@ -32,6 +32,11 @@ pub struct Params {
     /// MFM: on the 400/50 Sod tube beta = 1/2 gives L1(rho) 3.45e-3 against 3.98e-3 at 1; on the
     /// 64^2 Gresho vortex beta = 1 gives L1(v_phi) 0.045 at t = 1 against 0.086 at 1/2.
     pub slope_beta: f64,
+    /// eta of MFV's dual-energy switch, in [0, 1): where the thermal energy
+    /// from the total-energy update is below eta of the specific total energy u + v^2/2
+    /// (a flow at Mach ~ 40 or more for eta = 1e-3), u follows the adiabatic
+    /// du/dt = -(P/rho) div v instead (Bryan et al. 1995 sec. 3.2). 0 turns it off.
+    pub dual_energy_eta: f64,
 }
 
 /// `hydro.h_from`: the volume element dV_i whose D-th root sets h_i = eta dV_i^(1/D).
@@ -97,6 +102,7 @@ impl Default for Params {
             riemann_solver: riemann::RiemannSolverKind::Hllc,
             slope_limiter: meshless::limiter::SlopeLimiter::Pairwise,
             slope_beta: 1.0,
+            dual_energy_eta: 1e-3,
         }
     }
 }
@@ -152,6 +158,11 @@ impl Section for Params {
             self.slope_beta > 0.0 && self.slope_beta <= 2.0,
             "hydro.slope_beta",
             || format!("must lie in (0, 2], got {}", self.slope_beta),
+        )?;
+        check(
+            (0.0..1.0).contains(&self.dual_energy_eta),
+            "hydro.dual_energy_eta",
+            || format!("must lie in [0, 1), got {}", self.dual_energy_eta),
         )?;
         check(self.h_max_iterations >= 1, "hydro.h_max_iterations", || {
             "must be at least 1".into()

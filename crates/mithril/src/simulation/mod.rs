@@ -349,6 +349,7 @@ impl<K: Kernel> FromParameters for Meshless<K> {
             params.hydro.slope_limiter,
             params.hydro.slope_beta,
         )
+        .with_dual_energy(params.hydro.dual_energy_eta)
     }
 }
 

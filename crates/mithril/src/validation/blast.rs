@@ -3,9 +3,11 @@
 
 use std::path::Path;
 
-use super::{Check, Figure, Outcome, Sim, Tier, curve, points, run_text};
+use super::schemes::{Case, Comparison, compare};
+use super::{Check, Figure, Outcome, Series, Sim, Tier, curve, points, run_text};
 use crate::analysis::{Noh, Sedov};
 use crate::error::Result;
+use crate::hydro::SchemeKind;
 
 const SEDOV: &str = r#"
 [simulation]
@@ -51,11 +53,56 @@ fn peak_radius<const D: usize>(sim: &Sim<D>, dx: f64) -> f64 {
 /// r_s = xi0 (E t^2 / rho)^(1/4) (Kamm & Timmes 2007 eq. 7 with j = 2), threshold of
 /// `tests/sedov.rs` (`sedov_2d_64`). Quick 64^2, full 128^2.
 pub(super) fn sedov_2d(tier: Tier, dir: &Path) -> Result<Outcome> {
-    let n = match tier {
+    sedov::<2>(
+        SEDOV,
+        sedov_2d_size(tier),
+        0.05,
+        "tests/sedov.rs (sedov_2d_64)",
+        dir,
+    )
+}
+
+fn sedov_2d_size(tier: Tier) -> usize {
+    match tier {
         Tier::Quick => 64,
         Tier::Full => 128,
+    }
+}
+
+/// The 2D blast with each scheme: the peak radius against the Sedov-Taylor radius.
+pub(super) fn sedov_2d_schemes(tier: Tier, dir: &Path, schemes: &[SchemeKind]) -> Comparison {
+    let n = sedov_2d_size(tier);
+    let exact = Sedov::new(5.0 / 3.0, 2, 1.0, 1.0).expect("valid Sedov parameters");
+    let measure = |s: &Sim<2>| {
+        let r = peak_radius(s, 1.0 / n as f64);
+        vec![r / exact.shock_radius(s.time()) - 1.0]
     };
-    sedov::<2>(SEDOV, n, 0.05, "tests/sedov.rs (sedov_2d_64)", dir)
+    let figure = Figure {
+        title: format!("Sedov 2D, {n}^2, t = 0.1: all schemes"),
+        x_label: "r".into(),
+        y_label: "density".into(),
+        series: vec![curve("Sedov-Taylor", 0.0, 0.5, 1000, |r| {
+            exact.profile(r, 0.1).0
+        })],
+    };
+    let case = Case {
+        text: SEDOV,
+        sets: vec![format!("ics.resolution={n}")],
+        norms: &["r_peak/r_shock - 1"],
+        measure: &measure,
+        profile: &radial_density,
+        figure,
+    };
+    compare::<2>(case, schemes, dir)
+}
+
+/// (r, rho) of the particles within r < 0.5 of the origin.
+fn radial_density<const D: usize>(s: &Sim<D>) -> Vec<(f64, f64)> {
+    let p = s.parts();
+    (0..p.len())
+        .map(|i| (p.pos[i].norm(), p.rho[i]))
+        .filter(|&(r, _)| r < 0.5)
+        .collect()
 }
 
 /// `SEDOV` in 3D: a periodic unit cube.
@@ -152,19 +199,63 @@ fn noh_figure<const D: usize>(sim: &Sim<D>, noh: &Noh, n: usize) -> Figure {
                 near.len(),
                 6000,
             ),
-            curve("exact (Noh 1987)", 1e-3, 0.5, 1000, |r| {
-                noh.state(r, t).density
-            }),
+            noh_exact(noh, t),
         ],
     }
 }
 
+/// Noh's exact density profile at time t over r < 0.5.
+fn noh_exact(noh: &Noh, t: f64) -> Series {
+    curve("exact (Noh 1987)", 1e-3, 0.5, 1000, |r| {
+        noh.state(r, t).density
+    })
+}
+
 pub(super) fn noh_2d(tier: Tier, dir: &Path) -> Result<Outcome> {
-    let n = match tier {
+    noh::<2>(
+        noh_2d_size(tier),
+        0.2,
+        0.15,
+        "tests/initial_conditions.rs (Noh 2D)",
+        dir,
+    )
+}
+
+fn noh_2d_size(tier: Tier) -> usize {
+    match tier {
         Tier::Quick => 60,
         Tier::Full => 100,
+    }
+}
+
+/// The 2D implosion with each scheme: shell density and shock radius, as `noh`.
+pub(super) fn noh_2d_schemes(tier: Tier, dir: &Path, schemes: &[SchemeKind]) -> Comparison {
+    let n = noh_2d_size(tier);
+    let noh = Noh {
+        gamma: 5.0 / 3.0,
+        dim: 2,
+        density: 1.0,
     };
-    noh::<2>(n, 0.2, 0.15, "tests/initial_conditions.rs (Noh 2D)", dir)
+    let measure = |s: &Sim<2>| {
+        let (rho_shell, r_shock) = noh_errors(s, &noh);
+        vec![rho_shell, r_shock]
+    };
+    let figure = Figure {
+        title: format!("Noh 2D, {n} across, t = 0.6: all schemes"),
+        x_label: "r".into(),
+        y_label: "density".into(),
+        series: vec![noh_exact(&noh, 0.6)],
+    };
+    let text = noh_text(2);
+    let case = Case {
+        text: &text,
+        sets: vec![format!("ics.resolution={n}")],
+        norms: &["rho_shell/16 - 1", "r_shock/r_s - 1"],
+        measure: &measure,
+        profile: &radial_density,
+        figure,
+    };
+    compare::<2>(case, schemes, dir)
 }
 
 /// The errors of a 3D Noh run against the exact solution at t = 0.6 (r_s = 0.2): the mean
@@ -296,16 +387,41 @@ fn noh<const D: usize>(
     src: &str,
     dir: &Path,
 ) -> Result<Outcome> {
-    let text = format!(
-        "[simulation]\ndimensions = {D}\nt_end = 0.6\n[output]\nsnapshot_dt = 10.0\n\
-         [ics]\nkind = \"noh\"\n"
-    );
+    let text = noh_text(D);
     let (sim, _) = run_text::<D>(&text, &[format!("ics.resolution={n}")], dir)?;
     let noh = Noh {
         gamma: 5.0 / 3.0,
         dim: D,
         density: 1.0,
     };
+    let (shell_err, shock_err) = noh_errors(&sim, &noh);
+    let rho_exact = noh.post_shock_density();
+    let figure = noh_figure(&sim, &noh, n);
+    Ok(Outcome {
+        particles: sim.parts().len(),
+        checks: vec![
+            Check::at_most(
+                &format!("abs(rho_shell/{rho_exact} - 1)"),
+                shell_err.abs(),
+                shell_tol,
+                src,
+            ),
+            Check::at_most("abs(r_shock/r_s - 1)", shock_err.abs(), shock_tol, src),
+        ],
+        figure,
+    })
+}
+
+/// The parameter text of the Noh problem in `D` dimensions (to t = 0.6).
+fn noh_text(d: usize) -> String {
+    format!(
+        "[simulation]\ndimensions = {d}\nt_end = 0.6\n[output]\nsnapshot_dt = 10.0\n\
+         [ics]\nkind = \"noh\"\n"
+    )
+}
+
+/// rho_shell / rho_exact - 1 and r_shock / r_s - 1 of a Noh run, as `noh` measures them.
+fn noh_errors<const D: usize>(sim: &Sim<D>, noh: &Noh) -> (f64, f64) {
     let p = sim.parts();
     let t = sim.time();
     let rs = noh.shock_radius(t);
@@ -329,24 +445,8 @@ fn noh<const D: usize>(
         .find(|&k| rings[k].1 > 0 && rings[k].0 / (rings[k].1 as f64) < mid)
         .map(|k| (k as f64 + 0.5) * 0.01)
         .unwrap_or(f64::NAN);
-    let rho_exact = noh.post_shock_density();
-    let figure = noh_figure(&sim, &noh, n);
-    Ok(Outcome {
-        particles: p.len(),
-        checks: vec![
-            Check::at_most(
-                &format!("abs(rho_shell/{rho_exact} - 1)"),
-                (rho_shell / rho_exact - 1.0).abs(),
-                shell_tol,
-                src,
-            ),
-            Check::at_most(
-                "abs(r_shock/r_s - 1)",
-                (r_shock / rs - 1.0).abs(),
-                shock_tol,
-                src,
-            ),
-        ],
-        figure,
-    })
+    (
+        rho_shell / noh.post_shock_density() - 1.0,
+        r_shock / rs - 1.0,
+    )
 }

@@ -5,12 +5,14 @@
 
 use std::path::Path;
 
+use super::schemes::{Case, Comparison, compare};
 use super::{Check, Figure, Outcome, Series, Sim, Tier, build_text, curve, points};
 use crate::analysis::profiles::{
     LogBins, ReferenceTable, centre_of_mass, mean_bin_deviation, radial_profile, radial_velocities,
     radii,
 };
 use crate::error::{Error, Result};
+use crate::hydro::SchemeKind;
 use crate::ics::polytrope::{density, mass_fraction};
 use crate::particles::Particles;
 
@@ -470,4 +472,60 @@ pub(super) fn evrard(tier: Tier, dir: &Path) -> Result<Outcome> {
             series,
         },
     })
+}
+
+/// The N = 5000 Evrard collapse with each scheme: the two profile metrics of `evrard` (mean
+/// over the 20 bins of abs(dlog10 rho) and abs(dv_r) against the 1D reference at t = 0.8).
+/// MFV is not coupled to gravity yet, and says so in its row.
+pub(super) fn evrard_schemes(_tier: Tier, dir: &Path, schemes: &[SchemeKind]) -> Comparison {
+    let table = evrard_reference().ok();
+    let bins = LogBins::new(0.01, 0.8, 20);
+    let profile_of = |s: &Sim<3>| {
+        let p = s.parts();
+        let centre = centre_of_mass(&p.pos, &p.mass);
+        let v_centre = centre_of_mass(&p.vel, &p.mass);
+        let r = radii(&p.pos, centre);
+        let vr = radial_velocities(&p.pos, &p.vel, centre, v_centre);
+        radial_profile(&r, &p.mass, &[&p.rho, &vr], &bins)
+    };
+    let measure = |s: &Sim<3>| {
+        let Some(table) = &table else {
+            return vec![f64::NAN, f64::NAN];
+        };
+        let profile = profile_of(s);
+        let (drho, _) = mean_bin_deviation(&profile, 0, |x| table.interpolate(1, x), true);
+        let (dv, _) = mean_bin_deviation(&profile, 1, |x| table.interpolate(3, x), false);
+        vec![drho, dv]
+    };
+    let profile = |s: &Sim<3>| {
+        profile_of(s)
+            .iter()
+            .filter(|b| b.count > 0)
+            .map(|b| (b.radius.log10(), b.means[0].log10()))
+            .collect()
+    };
+    let mut series = Vec::new();
+    if let Some(table) = &table {
+        let (r0, r1) = table.range();
+        let (a, b) = (r0.max(0.005).log10(), r1.min(1.0).log10());
+        series.push(curve("reference (1D, t = 0.8)", a, b, 400, |lr| {
+            table
+                .interpolate(1, 10f64.powf(lr))
+                .map_or(f64::NAN, f64::log10)
+        }));
+    }
+    let case = Case {
+        text: EVRARD,
+        sets: vec!["ics.particles=5000".into()],
+        norms: &["mean abs(dlog10 rho)", "mean abs(dv_r)"],
+        measure: &measure,
+        profile: &profile,
+        figure: Figure {
+            title: "Evrard collapse, N = 5000, t = 0.8: all schemes (bin means)".into(),
+            x_label: "log10 r".into(),
+            y_label: "log10 density".into(),
+            series,
+        },
+    };
+    compare::<3>(case, schemes, dir)
 }

@@ -23,7 +23,9 @@
 //!   instability and the Evrard collapse (self-gravity).
 //!
 //! Each problem's parameter text chooses the scheme and kernel (`hydro.scheme`,
-//! `hydro.kernel`; [`sim`]). A problem too slow for the quick tier is marked full-only and
+//! `hydro.kernel`; [`sim`]). The hydrodynamics problems also run side by side with each scheme
+//! asked for ([`schemes`]: grad-h and pressure-energy SPH, MFM, MFV), reported with their CPU
+//! times. A problem too slow for the quick tier is marked full-only and
 //! reported as skipped there.
 
 mod blast;
@@ -31,6 +33,7 @@ mod flows;
 mod gravity;
 mod khi;
 mod riemann;
+mod schemes;
 mod sim;
 mod soundwave;
 mod vortex;
@@ -39,8 +42,10 @@ use std::path::Path;
 use std::time::Instant;
 
 use crate::error::Result;
+use crate::hydro::SchemeKind;
 use crate::parameters::Parameters;
 use crate::simulation::RunSummary;
+pub use schemes::{ALL_SCHEMES, Comparison, SchemeRun, label as scheme_label};
 use sim::Sim;
 
 /// Which resolution to run at.
@@ -143,6 +148,8 @@ pub struct ProblemResult {
     pub figure: Figure,
     /// Why the problem was not run at this tier (then there are no checks and no figure).
     pub skipped: Option<String>,
+    /// The side-by-side runs with each scheme, for the problems that have them.
+    pub comparison: Option<Comparison>,
 }
 
 impl ProblemResult {
@@ -158,7 +165,12 @@ pub struct Problem {
     run: fn(Tier, &Path) -> Result<Outcome>,
     /// `Some(reason)`: run only at the full tier (too slow for `--quick`).
     full_only: Option<&'static str>,
+    /// The problem's side-by-side runs with several schemes, if it has them.
+    compare: Option<CompareFn>,
 }
+
+/// A problem's side-by-side runs: tier, output folder, the schemes to run.
+type CompareFn = fn(Tier, &Path, &[SchemeKind]) -> Comparison;
 
 /// What a problem function returns; the wall time is added by [`Problem::run`].
 struct Outcome {
@@ -168,9 +180,15 @@ struct Outcome {
 }
 
 impl Problem {
-    /// Runs the problem, with its snapshots under `work_dir/<name>`; a full-only problem at
+    /// Runs the problem, with its snapshots under `work_dir/<name>`, then (if it has them and
+    /// `schemes` is not empty) its side-by-side runs with `schemes`; a full-only problem at
     /// the quick tier gives a skipped result.
-    pub fn run(&self, tier: Tier, work_dir: &Path) -> Result<ProblemResult> {
+    pub fn run(
+        &self,
+        tier: Tier,
+        work_dir: &Path,
+        schemes: &[SchemeKind],
+    ) -> Result<ProblemResult> {
         if let (Tier::Quick, Some(reason)) = (tier, self.full_only) {
             return Ok(ProblemResult {
                 name: self.name.to_string(),
@@ -184,17 +202,27 @@ impl Problem {
                     series: Vec::new(),
                 },
                 skipped: Some(reason.to_string()),
+                comparison: None,
             });
         }
         let start = Instant::now();
-        let out = (self.run)(tier, &work_dir.join(self.name))?;
+        let dir = work_dir.join(self.name);
+        let out = (self.run)(tier, &dir)?;
+        let wall_time = start.elapsed().as_secs_f64();
+        let comparison = match self.compare {
+            Some(compare) if !schemes.is_empty() => {
+                Some(compare(tier, &dir.join("schemes"), schemes))
+            }
+            _ => None,
+        };
         Ok(ProblemResult {
             name: self.name.to_string(),
             particles: out.particles,
             checks: out.checks,
-            wall_time: start.elapsed().as_secs_f64(),
+            wall_time,
             figure: out.figure,
             skipped: None,
+            comparison,
         })
     }
 }
@@ -215,102 +243,119 @@ static PROBLEMS: [Problem; 17] = [
         description: "Sod (1978) shock tube, 1D, t = 0.2, vs the exact Riemann solution",
         run: riemann::sod,
         full_only: None,
+        compare: Some(riemann::sod_schemes),
     },
     Problem {
         name: "toro1",
         description: "Toro (2009) test 1: Sod with a sonic rarefaction, 1D, t = 0.2",
         run: riemann::toro1,
         full_only: None,
+        compare: Some(riemann::toro1_schemes),
     },
     Problem {
         name: "toro2",
         description: "Toro (2009) test 2: the 123 double rarefaction, 1D, t = 0.15",
         run: riemann::toro2,
         full_only: None,
+        compare: Some(riemann::toro2_schemes),
     },
     Problem {
         name: "toro3",
         description: "Toro (2009) test 3: strong shock, p_L/p_R = 1e5, 1D, t = 0.012",
         run: riemann::toro3,
         full_only: None,
+        compare: Some(riemann::toro3_schemes),
     },
     Problem {
         name: "soundwave",
         description: "adiabatic sound wave, 1D, A = 1e-3, one period, and its convergence",
         run: soundwave::soundwave,
         full_only: None,
+        compare: Some(soundwave::soundwave_schemes),
     },
     Problem {
         name: "sedov2d",
         description: "Sedov-Taylor blast, 2D, t = 0.1: density-peak radius vs similarity solution",
         run: blast::sedov_2d,
         full_only: None,
+        compare: Some(blast::sedov_2d_schemes),
     },
     Problem {
         name: "sedov3d",
         description: "Sedov-Taylor blast, 3D, t = 0.1: density-peak radius vs similarity solution",
         run: blast::sedov_3d,
         full_only: None,
+        compare: None,
     },
     Problem {
         name: "colliding_flows",
         description: "colliding flows, 1D, Mach 2.45, t = 0.3, vs Rankine-Hugoniot",
         run: flows::colliding_flows,
         full_only: None,
+        compare: None,
     },
     Problem {
         name: "noh2d",
         description: "Noh (1987) implosion, 2D, t = 0.6: shell density and shock radius",
         run: blast::noh_2d,
         full_only: None,
+        compare: Some(blast::noh_2d_schemes),
     },
     Problem {
         name: "noh3d",
         description: "Noh (1987) implosion, 3D, t = 0.6: shell density, pressure and shock radius converge",
         run: blast::noh_3d,
         full_only: None,
+        compare: None,
     },
     Problem {
         name: "gresho",
         description: "Gresho-Chan (1990) vortex, 2D, alpha = 1, t = 0.2: L1(v_phi)",
         run: vortex::gresho,
         full_only: None,
+        compare: Some(vortex::gresho_schemes),
     },
     Problem {
         name: "square",
         description: "square test, 2D, contrast 4, t = 0.2: static contact in pressure equilibrium",
         run: vortex::square,
         full_only: None,
+        compare: Some(vortex::square_schemes),
     },
     Problem {
         name: "khi",
         description: "Kelvin-Helmholtz, McNally et al. (2012), 2D, contrast 2 and 8, t = 1.5: growth vs the smoothed-layer linear rate",
         run: khi::khi,
         full_only: Some("three runs at 128 per unit length, about 15 min"),
+        compare: None,
     },
     Problem {
         name: "free_fall",
         description: "free fall of a cold uniform sphere, 3D self-gravity: half-mass radius to 0.9 t_ff",
         run: gravity::free_fall,
         full_only: None,
+        compare: None,
     },
     Problem {
         name: "polytrope",
         description: "n = 1 polytrope, 3D self-gravity, relaxed, then 5 sound-crossing times: central density",
         run: gravity::polytrope,
         full_only: None,
+        compare: None,
     },
     Problem {
         name: "jeans",
         description: "Jeans (1902) instability, periodic 3D, Ewald gravity: growth rate vs the dispersion relation",
         run: gravity::jeans,
         full_only: Some("16^3 with Ewald gravity to t = 0.6 takes about 100 s on one loaded core"),
+        compare: None,
     },
     Problem {
         name: "evrard",
         description: "Evrard (1988) collapse, 3D self-gravity, Cullen-Dehnen, t = 0.8: profiles vs the 1D reference",
         run: gravity::evrard,
         full_only: None,
+        compare: Some(gravity::evrard_schemes),
     },
 ];
 
@@ -389,9 +434,10 @@ mod tests {
             .join("mithril-tests")
             .join("validate_skip");
         for p in PROBLEMS.iter().filter(|p| p.full_only.is_some()) {
-            let r = p.run(Tier::Quick, &dir).unwrap();
+            let r = p.run(Tier::Quick, &dir, &ALL_SCHEMES).unwrap();
             assert_eq!(r.skipped.as_deref(), p.full_only);
             assert!(r.checks.is_empty() && r.passed() && r.particles == 0);
+            assert!(r.comparison.is_none());
             assert!(!dir.join(p.name).exists(), "{} ran", p.name);
         }
     }

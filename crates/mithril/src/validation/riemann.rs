@@ -3,9 +3,11 @@
 
 use std::path::Path;
 
+use super::schemes::{Case, Comparison, compare};
 use super::{Check, Figure, Outcome, Sim, Tier, curve, points, run_text};
 use crate::analysis::riemann::{PrimitiveState, RiemannProblem};
 use crate::error::Result;
+use crate::hydro::SchemeKind;
 
 /// The shock tube of `tests/shock_tubes.rs`: 400 | 50 equal-mass particles between mirror
 /// walls at +-0.5, grad-h SPH, Monaghan (1997) viscosity alpha = 1, beta = 2.
@@ -39,7 +41,7 @@ right = { density = 0.125, pressure = 0.1 }
 /// length gives L1 ~ 1.5% of the range.
 const RELATIVE_L1_MAX: f64 = 0.015;
 
-fn state(density: f64, velocity: f64, pressure: f64) -> PrimitiveState {
+const fn state(density: f64, velocity: f64, pressure: f64) -> PrimitiveState {
     PrimitiveState {
         density,
         velocity,
@@ -114,10 +116,7 @@ fn contact_blip(sim: &Sim<1>, exact: &RiemannProblem) -> f64 {
 /// pressure blip is at most half of that without (measured 2.64e-2 vs 1.10e-1 at 400/50),
 /// and Sod's L1 thresholds still hold with it.
 pub(super) fn sod(tier: Tier, dir: &Path) -> Result<Outcome> {
-    let n_left = match tier {
-        Tier::Quick => 400,
-        Tier::Full => 800,
-    };
+    let n_left = particles_left(tier);
     let res = format!("ics.particles_left={n_left}");
     let (sim, _) = run_text::<1>(TUBE, std::slice::from_ref(&res), &dir.join("plain"))?;
     let cond_sets = [res, "conductivity.form=\"price2008\"".to_string()];
@@ -165,25 +164,7 @@ fn toro(
     right: PrimitiveState,
     t_end: f64,
 ) -> Result<Outcome> {
-    let n_left = match tier {
-        Tier::Quick => 400,
-        Tier::Full => 800,
-    };
-    let side = |s: PrimitiveState| {
-        format!(
-            "{{ density = {}, pressure = {}, velocity = [{}] }}",
-            s.density, s.pressure, s.velocity
-        )
-    };
-    let sets = [
-        "boundary.box_min=[-1.0]".to_string(),
-        "boundary.box_max=[1.0]".to_string(),
-        "boundary.x=\"periodic\"".to_string(),
-        format!("ics.left={}", side(left)),
-        format!("ics.right={}", side(right)),
-        format!("simulation.t_end={t_end}"),
-        format!("ics.particles_left={n_left}"),
-    ];
+    let sets = periodic_sets(tier, left, right, t_end);
     let (sim, _) = run_text::<1>(TUBE, &sets, dir)?;
     let ex = exact(left, right);
     let err = l1(&sim, &ex, -0.4, 0.4);
@@ -216,20 +197,141 @@ fn toro(
     })
 }
 
+/// Particles left of the interface: 400 quick, 800 full (one eighth as many on the right).
+fn particles_left(tier: Tier) -> usize {
+    match tier {
+        Tier::Quick => 400,
+        Tier::Full => 800,
+    }
+}
+
+/// The overrides of `TUBE` for the periodic tube -1..1 of the Toro problems.
+fn periodic_sets(
+    tier: Tier,
+    left: PrimitiveState,
+    right: PrimitiveState,
+    t_end: f64,
+) -> Vec<String> {
+    let side = |s: PrimitiveState| {
+        format!(
+            "{{ density = {}, pressure = {}, velocity = [{}] }}",
+            s.density, s.pressure, s.velocity
+        )
+    };
+    vec![
+        "boundary.box_min=[-1.0]".to_string(),
+        "boundary.box_max=[1.0]".to_string(),
+        "boundary.x=\"periodic\"".to_string(),
+        format!("ics.left={}", side(left)),
+        format!("ics.right={}", side(right)),
+        format!("simulation.t_end={t_end}"),
+        format!("ics.particles_left={}", particles_left(tier)),
+    ]
+}
+
+/// A tube with each scheme to time t: L1 of rho, v and P over -0.4 < x < 0.4 (and, for Sod,
+/// the contact blip), the density of the particles in [a, b] against the exact profile.
+fn tube_schemes(
+    sets: Vec<String>,
+    ex: &RiemannProblem,
+    title: &str,
+    (a, b, t): (f64, f64, f64),
+    blip: bool,
+    schemes: &[SchemeKind],
+    dir: &Path,
+) -> Comparison {
+    let measure = |s: &Sim<1>| {
+        let mut v = l1(s, ex, -0.4, 0.4).to_vec();
+        if blip {
+            v.push(contact_blip(s, ex));
+        }
+        v
+    };
+    let profile = |s: &Sim<1>| {
+        let p = s.parts();
+        (0..p.len())
+            .filter(|&i| (a..=b).contains(&p.pos[i][0]))
+            .map(|i| (p.pos[i][0], p.rho[i]))
+            .collect()
+    };
+    let norms: &[&str] = if blip {
+        &["L1(rho)", "L1(v)", "L1(P)", "contact blip"]
+    } else {
+        &["L1(rho)", "L1(v)", "L1(P)"]
+    };
+    let figure = Figure {
+        title: format!("{title}, t = {t}: all schemes"),
+        x_label: "x".into(),
+        y_label: "density".into(),
+        series: vec![curve("exact (Toro 2009)", a, b, 2000, |x| {
+            ex.solution_at(x, 0.0, t).density
+        })],
+    };
+    let case = Case {
+        text: TUBE,
+        sets,
+        norms,
+        measure: &measure,
+        profile: &profile,
+        figure,
+    };
+    compare::<1>(case, schemes, dir)
+}
+
+/// Sod with each scheme on the problem's particles.
+pub(super) fn sod_schemes(tier: Tier, dir: &Path, schemes: &[SchemeKind]) -> Comparison {
+    let n_left = particles_left(tier);
+    let ex = exact(state(1.0, 0.0, 1.0), state(0.125, 0.0, 0.1));
+    let title = format!("Sod, {n_left} | {}", n_left / 8);
+    let sets = vec![format!("ics.particles_left={n_left}")];
+    tube_schemes(sets, &ex, &title, (-0.5, 0.5, 0.2), true, schemes, dir)
+}
+
+fn toro_schemes(
+    tier: Tier,
+    dir: &Path,
+    schemes: &[SchemeKind],
+    title: &str,
+    (left, right, t_end): (PrimitiveState, PrimitiveState, f64),
+) -> Comparison {
+    let sets = periodic_sets(tier, left, right, t_end);
+    let ex = exact(left, right);
+    tube_schemes(sets, &ex, title, (-0.6, 0.6, t_end), false, schemes, dir)
+}
+
 /// Toro (2009) test 1: Sod with u_L = 0.75, whose rarefaction fan straddles x = 0.
 pub(super) fn toro1(tier: Tier, dir: &Path) -> Result<Outcome> {
-    let (l, r) = (state(1.0, 0.75, 1.0), state(0.125, 0.0, 0.1));
-    toro(tier, dir, "Toro test 1 (sonic rarefaction)", l, r, 0.2)
+    let (l, r, t) = TORO1;
+    toro(tier, dir, "Toro test 1 (sonic rarefaction)", l, r, t)
+}
+
+const TORO1: (PrimitiveState, PrimitiveState, f64) =
+    (state(1.0, 0.75, 1.0), state(0.125, 0.0, 0.1), 0.2);
+const TORO2: (PrimitiveState, PrimitiveState, f64) =
+    (state(1.0, -2.0, 0.4), state(1.0, 2.0, 0.4), 0.15);
+const TORO3: (PrimitiveState, PrimitiveState, f64) =
+    (state(1.0, 0.0, 1000.0), state(1.0, 0.0, 0.01), 0.012);
+
+pub(super) fn toro1_schemes(tier: Tier, dir: &Path, schemes: &[SchemeKind]) -> Comparison {
+    toro_schemes(tier, dir, schemes, "Toro test 1", TORO1)
+}
+
+pub(super) fn toro2_schemes(tier: Tier, dir: &Path, schemes: &[SchemeKind]) -> Comparison {
+    toro_schemes(tier, dir, schemes, "Toro test 2", TORO2)
+}
+
+pub(super) fn toro3_schemes(tier: Tier, dir: &Path, schemes: &[SchemeKind]) -> Comparison {
+    toro_schemes(tier, dir, schemes, "Toro test 3", TORO3)
 }
 
 /// Toro (2009) test 2, the "123 problem": two rarefactions leave p* = 0.0019 behind.
 pub(super) fn toro2(tier: Tier, dir: &Path) -> Result<Outcome> {
-    let (l, r) = (state(1.0, -2.0, 0.4), state(1.0, 2.0, 0.4));
-    toro(tier, dir, "Toro test 2 (123 problem)", l, r, 0.15)
+    let (l, r, t) = TORO2;
+    toro(tier, dir, "Toro test 2 (123 problem)", l, r, t)
 }
 
 /// Toro (2009) test 3: p_L / p_R = 1e5, a Mach ~ 200 shock into cold gas.
 pub(super) fn toro3(tier: Tier, dir: &Path) -> Result<Outcome> {
-    let (l, r) = (state(1.0, 0.0, 1000.0), state(1.0, 0.0, 0.01));
-    toro(tier, dir, "Toro test 3 (strong shock)", l, r, 0.012)
+    let (l, r, t) = TORO3;
+    toro(tier, dir, "Toro test 3 (strong shock)", l, r, t)
 }

@@ -4,9 +4,11 @@
 
 use std::path::Path;
 
+use super::schemes::{Case, Comparison, compare};
 use super::{Check, Figure, Outcome, Sim, Tier, curve, points, run_text};
 use crate::analysis::SoundWave;
 use crate::error::Result;
+use crate::hydro::SchemeKind;
 
 const TEXT: &str = r#"
 [simulation]
@@ -77,4 +79,32 @@ pub(super) fn soundwave(_tier: Tier, dir: &Path) -> Result<Outcome> {
         ],
         figure,
     })
+}
+
+/// The 64-particle wave with each scheme: L1(v)/(cA) after one period.
+pub(super) fn soundwave_schemes(_tier: Tier, dir: &Path, schemes: &[SchemeKind]) -> Comparison {
+    let measure = |s: &Sim<1>| vec![l1(s)];
+    let profile = |s: &Sim<1>| {
+        let p = s.parts();
+        (0..p.len())
+            .map(|i| (p.pos[i][0], p.vel[i][0] / WAVE.amplitude))
+            .collect()
+    };
+    let figure = Figure {
+        title: "sound wave, A = 1e-3, 64 particles, one period: all schemes".into(),
+        x_label: "x".into(),
+        y_label: "v_x / (c A)".into(),
+        series: vec![curve("linear solution", 0.0, 1.0, 400, |x| {
+            WAVE.velocity_at(x, 1.0) / WAVE.amplitude
+        })],
+    };
+    let case = Case {
+        text: TEXT,
+        sets: vec!["ics.resolution=64".into()],
+        norms: &["L1(v)/(cA) at 64"],
+        measure: &measure,
+        profile: &profile,
+        figure,
+    };
+    compare::<1>(case, schemes, dir)
 }

@@ -4,9 +4,11 @@
 
 use std::path::Path;
 
+use super::schemes::{Case, Comparison, compare};
 use super::{Check, Figure, Outcome, Series, Sim, Tier, build_text, curve, points, run_text};
 use crate::analysis::gresho::{azimuthal_velocity, gresho_l1_v_phi, gresho_v_phi};
 use crate::error::Result;
+use crate::hydro::SchemeKind;
 use crate::math::Vector;
 
 const GRESHO: &str = r#"
@@ -80,10 +82,7 @@ fn v_phi_points(label: &str, sim: &Sim<2>, c: Vector<2>) -> Series {
 /// README's validation table). The figure shows v_phi of both t = 1 runs against the steady
 /// profile.
 pub(super) fn gresho(tier: Tier, dir: &Path) -> Result<Outcome> {
-    let n = match tier {
-        Tier::Quick => 32,
-        Tier::Full => 64,
-    };
+    let n = vortex_size(tier);
     let (sim, _) = run_text::<2>(
         GRESHO,
         &[format!("ics.resolution={n}")],
@@ -224,10 +223,7 @@ const P0: f64 = 2.5;
 /// shows the pressure along the strip through the square for both schemes on the
 /// equal-spacing particles at t = 0.5 against P0.
 pub(super) fn square(tier: Tier, dir: &Path) -> Result<Outcome> {
-    let n = match tier {
-        Tier::Quick => 32,
-        Tier::Full => 64,
-    };
+    let n = vortex_size(tier);
     let res = format!("ics.resolution={n}");
     let (sim, _) = run_text::<2>(
         SQUARE,
@@ -297,4 +293,78 @@ pub(super) fn square(tier: Tier, dir: &Path) -> Result<Outcome> {
         ],
         figure,
     })
+}
+
+/// Particles across the box: 32 quick, 64 full.
+fn vortex_size(tier: Tier) -> usize {
+    match tier {
+        Tier::Quick => 32,
+        Tier::Full => 64,
+    }
+}
+
+/// The vortex of `GRESHO` (M4, constant alpha = 1 for the SPH schemes) to t = 1 with each
+/// scheme: L1(v_phi) over r < 0.5.
+pub(super) fn gresho_schemes(tier: Tier, dir: &Path, schemes: &[SchemeKind]) -> Comparison {
+    let n = vortex_size(tier);
+    let c = Vector([0.5, 0.5]);
+    let measure = |s: &Sim<2>| vec![gresho_l1_v_phi(&s.parts().pos, &s.parts().vel, c, 0.5)];
+    let profile = |s: &Sim<2>| {
+        let p = s.parts();
+        (0..p.len())
+            .map(|i| azimuthal_velocity(p.pos[i], p.vel[i], c))
+            .filter(|&(r, _)| r < 0.5)
+            .collect()
+    };
+    let figure = Figure {
+        title: format!("Gresho vortex, {n}^2, t = 1: all schemes"),
+        x_label: "r".into(),
+        y_label: "v_phi".into(),
+        series: vec![curve("exact (steady)", 0.0, 0.5, 500, gresho_v_phi)],
+    };
+    let case = Case {
+        text: GRESHO,
+        sets: vec![format!("ics.resolution={n}"), "simulation.t_end=1.0".into()],
+        norms: &["L1(v_phi), r<0.5"],
+        measure: &measure,
+        profile: &profile,
+        figure,
+    };
+    compare::<2>(case, schemes, dir)
+}
+
+/// The equal-mass square to t = 0.5 with each scheme: max abs(P/P0 - 1) (each scheme's own
+/// pressure) and the inner density against 4; the figure shows the pressure along y = 0.5.
+pub(super) fn square_schemes(tier: Tier, dir: &Path, schemes: &[SchemeKind]) -> Comparison {
+    let n = vortex_size(tier);
+    let measure = |s: &Sim<2>| {
+        let p = s.parts();
+        let inner: Vec<usize> = (0..p.len())
+            .filter(|&i| (0..2).all(|k| (p.pos[i][k] - 0.5).abs() < 0.15))
+            .collect();
+        let rho_in = inner.iter().map(|&i| p.rho[i]).sum::<f64>() / inner.len() as f64;
+        vec![blip(s, P0), rho_in / 4.0 - 1.0]
+    };
+    let profile = |s: &Sim<2>| {
+        let p = s.parts();
+        (0..p.len())
+            .filter(|&i| (p.pos[i][1] - 0.5).abs() < 1.0 / n as f64)
+            .map(|i| (p.pos[i][0], p.pressure[i]))
+            .collect()
+    };
+    let figure = Figure {
+        title: format!("square test, {n}, equal masses, t = 0.5: pressure along y = 0.5"),
+        x_label: "x".into(),
+        y_label: "pressure".into(),
+        series: vec![curve("exact (P0 = 2.5)", 0.0, 1.0, 10, |_| P0)],
+    };
+    let case = Case {
+        text: SQUARE,
+        sets: vec![format!("ics.resolution={n}"), "simulation.t_end=0.5".into()],
+        norms: &["max abs(P/P0 - 1)", "rho_inner/4 - 1"],
+        measure: &measure,
+        profile: &profile,
+        figure,
+    };
+    compare::<2>(case, schemes, dir)
 }

@@ -65,6 +65,8 @@ pub struct Meshless<K: Kernel> {
     pub limiter: SlopeLimiter,
     /// beta of the per-particle limiter (`hydro.slope_beta`).
     pub beta: f64,
+    /// eta of the dual-energy switch (`hydro.dual_energy_eta`; 0: off).
+    pub dual_energy: f64,
     _kernel: PhantomData<K>,
 }
 
@@ -86,8 +88,33 @@ impl<K: Kernel> Meshless<K> {
             solver,
             limiter,
             beta,
+            dual_energy: 0.0,
             _kernel: PhantomData,
         }
+    }
+
+    /// With the dual-energy switch of parameter `eta` (`hydro.dual_energy_eta`).
+    pub fn with_dual_energy(mut self, eta: f64) -> Self {
+        self.dual_energy = eta;
+        self
+    }
+
+    /// Whether a particle with specific thermal energy `u` and velocity `v` is in the
+    /// dual-energy regime: u < eta (u + v^2/2), where the total-energy update can no longer
+    /// resolve u (Bryan et al. 1995 eq. 17 form). MFV only: MFM's energy kick works on u
+    /// itself (its rates cancel at O(dt), not at the size of v^2) and keeps the thermal energy
+    /// of cold inflows without it (Noh 2D, 60 across: energy to 4e-14 without the switch,
+    /// 7e-3 with it), so MFM keeps total energy to round-off.
+    #[inline(always)]
+    fn cold<const D: usize>(&self, u: f64, v: &Vector<D>) -> bool {
+        self.method == Method::FiniteVolume && u < self.dual_energy * (u + 0.5 * v.norm2())
+    }
+
+    /// The adiabatic rate du/dt = -(P/rho) div v of particle `i` (no shock heating), from the
+    /// stored state of its last evaluation.
+    #[inline(always)]
+    fn adiabatic_rate<const D: usize>(p: &Particles<D>, i: usize) -> f64 {
+        -p.pressure[i] / p.rho[i] * p.div_v[i]
     }
 }
 
@@ -403,7 +430,11 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for Meshless<K> {
         let de_dt = acc.energy / m;
         let v = p.vel[i];
         p.acc[i] = a;
-        p.du_dt[i] = de_dt - v.dot(&a) + (0.5 * v.norm2() - p.u[i]) * acc.mass / m;
+        p.du_dt[i] = if self.cold(p.u[i], &v) {
+            Self::adiabatic_rate(p, i)
+        } else {
+            de_dt - v.dot(&a) + (0.5 * v.norm2() - p.u[i]) * acc.mass / m
+        };
         p.v_signal[i] = acc.v_signal;
         let f = fields_mut(p);
         f.hydro_acc[i] = a;
@@ -436,8 +467,12 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for Meshless<K> {
     /// MFM: u' = u + (de/dt - v_mean . a_hydro) dt, with v_mean the kick's mean velocity: then
     /// m (u' + v1^2/2) - m (u + v0^2/2) = m (de/dt) dt for a kick by the hydro acceleration
     /// alone (v1 - v0 = a_hydro dt), and other forces' work does not enter u.
-    /// MFV: E' = m (u + v^2/2) + m_r (de/dt + v_mean . g) dt with g = a - a_hydro the other
-    /// forces, and u' = E'/m' - v'^2/2.
+    /// MFV: m' u' = m u + m_r (de/dt + v_mean . g) dt - [m' v'^2 - m v^2]/2 with g = a - a_hydro
+    /// the other forces, the kinetic change written as dm v^2/2 + m' dv . v_mean with
+    /// dv = (m_r a dt - dm v)/m' from the kick itself: every term is O(dt), so a cold fast
+    /// flow keeps its small u instead of losing it to the cancellation of E/m - v^2/2.
+    /// MFV, where the result is in the dual-energy regime (`cold`): u' = u - (P/rho) div v dt
+    /// instead; total energy is then conserved only to the truncation error of that flow.
     #[inline(always)]
     fn kick_energy(
         &self,
@@ -450,14 +485,21 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for Meshless<K> {
     ) -> f64 {
         let f = fields(p);
         let v_mean = (from.vel + to.vel) * 0.5;
-        match self.method {
+        let u_total = match self.method {
             Method::FiniteMass => u + (f.de_dt[i] - v_mean.dot(&f.hydro_acc[i])) * dt,
             Method::FiniteVolume => {
+                let dm = f.dm_dt[i] * dt;
+                let dv = (p.acc[i] * (f.rate_mass[i] * dt) - from.vel * dm) / to.mass;
                 let other = p.acc[i] - f.hydro_acc[i];
-                let e = from.mass * (u + 0.5 * from.vel.norm2())
-                    + f.rate_mass[i] * (f.de_dt[i] + v_mean.dot(&other)) * dt;
-                e / to.mass - 0.5 * to.vel.norm2()
+                let work = f.rate_mass[i] * (f.de_dt[i] + v_mean.dot(&other)) * dt;
+                let kinetic = 0.5 * dm * from.vel.norm2() + to.mass * dv.dot(&v_mean);
+                (from.mass * u + work - kinetic) / to.mass
             }
+        };
+        if self.cold(u_total, &to.vel) {
+            u + Self::adiabatic_rate(p, i) * dt
+        } else {
+            u_total
         }
     }
 
