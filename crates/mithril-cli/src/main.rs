@@ -1,6 +1,8 @@
 //! The `mithril` command line.
 
 mod bench;
+mod font;
+mod plot;
 mod validate;
 
 use std::io::IsTerminal;
@@ -112,6 +114,45 @@ enum Command {
             default_value = "gradh_sph,pressure_entropy_sph,mfm,mfv"
         )]
         schemes: Vec<String>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Draw a snapshot's gas as a PNG: an SPH-interpolated projection (column density, or a
+    /// field's density-weighted mean along the line of sight) or a slice, with the run's
+    /// kernel, axes in its code units and a colour bar.
+    Plot {
+        /// Snapshot (HDF5).
+        snapshot: PathBuf,
+        /// Project FIELD along --axis (`density` gives the column density).
+        #[arg(
+            long,
+            value_name = "FIELD",
+            conflicts_with = "slice",
+            required_unless_present = "slice"
+        )]
+        projection: Option<String>,
+        /// Slice FIELD through the plane --axis = --at.
+        #[arg(long, value_name = "FIELD")]
+        slice: Option<String>,
+        /// Line-of-sight axis: x, y or z (2D runs: z).
+        #[arg(long, default_value = "z")]
+        axis: String,
+        /// The window on the image's axes: a_min,a_max,b_min,b_max (default: the box).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        extent: Option<Vec<f64>>,
+        /// Pixels across the image (horizontally).
+        #[arg(long, default_value_t = 800)]
+        pixels: usize,
+        /// Coordinate of the slice plane on --axis (default: the box centre).
+        #[arg(long, allow_negative_numbers = true)]
+        at: Option<f64>,
+        /// Colour by log10 of the values.
+        #[arg(long)]
+        log: bool,
+        /// Output PNG (default: SNAPSHOT_FIELD_KIND_AXIS.png next to the snapshot).
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
@@ -423,6 +464,49 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             };
             let schemes = validate::parse_schemes(&schemes)?;
             validate::run(tier, &only, &schemes, &out)?;
+        }
+        Command::Plot {
+            snapshot,
+            projection,
+            slice,
+            axis,
+            extent,
+            pixels,
+            at,
+            log,
+            out,
+            threads,
+        } => {
+            set_threads(threads)?;
+            let axis = match axis.as_str() {
+                "x" => 0,
+                "y" => 1,
+                "z" => 2,
+                other => anyhow::bail!("--axis: `{other}` is not x, y or z"),
+            };
+            let (is_projection, field) = match (projection, slice) {
+                (Some(f), _) => (true, f),
+                (None, Some(f)) => (false, f),
+                (None, None) => anyhow::bail!("give --projection FIELD or --slice FIELD"),
+            };
+            if let Some(e) = &extent
+                && e.len() != 4
+            {
+                anyhow::bail!("--extent: give four numbers a_min,a_max,b_min,b_max, got {e:?}");
+            }
+            let request = plot::Request {
+                snapshot,
+                projection: is_projection,
+                field,
+                axis,
+                extent: extent.map(|e| [e[0], e[1], e[2], e[3]]),
+                pixels,
+                at,
+                log,
+                out,
+            };
+            let written = plot::run(&request)?;
+            eprintln!("mithril: plot: wrote {}", written.display());
         }
         Command::Check { params, set } => {
             let p = Parameters::load(&params, &set)?;

@@ -1,6 +1,6 @@
 //! `mithril validate`: runs the library's validation problems (`mithril::validation`), writes
 //! `DIR/report.md` (one table row per check) and one PNG per problem (the numerical profile
-//! against the exact one), drawn with plotters and the embedded DejaVu Sans font.
+//! against the exact one), drawn with plotters and the embedded DejaVu Sans font (`font`).
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -9,11 +9,6 @@ use anyhow::{Context, Result, anyhow, bail};
 use mithril::hydro::SchemeKind;
 use mithril::validation::{self, Bound, Comparison, Figure, Problem, ProblemResult, Tier};
 use plotters::prelude::*;
-use plotters::style::FontStyle;
-
-/// DejaVu Sans, shipped in `assets/` (Bitstream Vera license, see `assets/README`), so that
-/// figures need no system font library.
-static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
 /// The schemes of `--schemes`: `hydro.scheme` names, or `none` for no side-by-side runs.
 pub fn parse_schemes(names: &[String]) -> Result<Vec<SchemeKind>> {
@@ -56,8 +51,7 @@ pub fn run(tier: Tier, only: &[String], schemes: &[SchemeKind], out: &Path) -> R
             .collect::<Result<_>>()?
     };
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
-        .map_err(|_| anyhow!("the embedded font is not a valid TrueType font"))?;
+    crate::font::register()?;
     let work = out.join("runs");
     let mut results: Vec<std::result::Result<ProblemResult, (String, String)>> = Vec::new();
     for p in &selected {

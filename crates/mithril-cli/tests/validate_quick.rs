@@ -7,15 +7,7 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-/// Width and height from a PNG's signature and IHDR chunk, or None if it is not a PNG.
-fn png_size(bytes: &[u8]) -> Option<(u32, u32)> {
-    const SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', b'\r', b'\n', 0x1a, b'\n'];
-    if bytes.len() < 33 || bytes[..8] != SIGNATURE || &bytes[12..16] != b"IHDR" {
-        return None;
-    }
-    let be = |k: usize| u32::from_be_bytes([bytes[k], bytes[k + 1], bytes[k + 2], bytes[k + 3]]);
-    Some((be(16), be(20)))
-}
+use crate::png_size;
 
 #[test]
 fn validate_quick_passes_and_writes_report_and_figures() {

@@ -27,6 +27,7 @@ pub mod nbody;
 pub mod neighbours;
 pub mod parameters;
 pub mod particles;
+pub mod render;
 pub mod simulation;
 pub mod time;
 pub mod tree;

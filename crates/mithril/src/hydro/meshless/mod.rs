@@ -24,9 +24,11 @@
 //! A_ji = -A_ij and the Riemann solution is mirror-symmetric, so mass, momentum and total
 //! energy change only by antisymmetric pair terms. The driver's leapfrog kicks the total energy
 //! (`kick_energy`) and, for MFV, the mass and momentum (`kick_momentum`), so the sums of m,
-//! m v and m (u + v^2/2) are conserved to round-off, not only in the semi-discrete equations. The leapfrog's kicks are time-centred about the flux evaluation, as
-//! MUSCL-Hancock's half-step prediction is for a forward Euler update, so no separate
-//! half-step prediction of the face states is made.
+//! m v and m (u + v^2/2) are conserved to round-off, not only in the semi-discrete equations.
+//! The leapfrog's kicks are time-centred about the flux evaluation, as MUSCL-Hancock's
+//! half-step prediction is for a forward Euler update, so no separate half-step prediction of
+//! the face states is made. MFV's dual-energy switch (`cold`) gives up exact conservation
+//! where the thermal energy is too small a part of the total to be resolved by it.
 
 pub mod fields;
 pub mod limiter;

@@ -1,0 +1,128 @@
+//! `mithril plot` end to end: a t = 0 snapshot of a shipped example (the 2D square, a small 3D
+//! Sedov lattice) drawn as a projection and a slice; the PNG has the image's pixels plus the
+//! axes and colour bar, and bad requests name what is wrong.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use crate::png_size;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn mithril(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mithril"))
+        .args(args)
+        .output()
+        .expect("mithril runs")
+}
+
+/// Runs `example` to t = 0 with `sets` into a fresh folder and gives the t = 0 snapshot.
+fn snapshot(name: &str, example: &str, sets: &[&str]) -> PathBuf {
+    let out = std::env::temp_dir().join("mithril-tests").join(name);
+    let _ = std::fs::remove_dir_all(&out);
+    let dir = format!("output.dir=\"{}\"", out.display());
+    let example = root().join(example);
+    let mut args = vec![
+        "run",
+        example.to_str().unwrap(),
+        "-q",
+        "--set",
+        "simulation.t_end=0",
+        "--set",
+        &dir,
+    ];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    let o = mithril(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    out.join("snapshot_0000.hdf5")
+}
+
+fn assert_png(path: &Path, size: (u32, u32)) {
+    let bytes = std::fs::read(path).unwrap_or_else(|_| panic!("{} missing", path.display()));
+    assert_eq!(png_size(&bytes), Some(size), "{}", path.display());
+    assert!(bytes.len() > 10_000, "{} is nearly blank", path.display());
+}
+
+#[test]
+fn projections_and_slices_of_2d_and_3d_snapshots() {
+    let square = snapshot(
+        "plot-square",
+        "examples/square_2d.toml",
+        &["ics.resolution=16"],
+    );
+    let png = square.with_file_name("square.png");
+    let png_s = png.to_str().unwrap();
+    let o = mithril(&[
+        "plot",
+        square.to_str().unwrap(),
+        "--projection",
+        "density",
+        "--pixels",
+        "200",
+        "--out",
+        png_s,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // 200 x 200 pixels for the unit box, plus 240 x 120 of axes, labels and colour bar.
+    assert_png(&png, (440, 320));
+
+    let sedov = snapshot(
+        "plot-sedov",
+        "examples/sedov_3d.toml",
+        &["ics.resolution=12"],
+    );
+    let s = sedov.to_str().unwrap();
+    for args in [
+        vec!["--projection", "density", "--axis", "x", "--log"],
+        vec!["--slice", "internal_energy", "--log", "--at", "0.0"],
+        vec![
+            "--projection",
+            "pressure",
+            "--extent",
+            "-0.25,0.25,-0.5,0.5",
+        ],
+    ] {
+        let mut all = vec!["plot", s, "--pixels", "160"];
+        all.extend(args.iter().copied());
+        let o = mithril(&all);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{args:?}: {err}");
+        let written = err
+            .lines()
+            .find_map(|l| l.strip_prefix("mithril: plot: wrote "))
+            .unwrap_or_else(|| panic!("{args:?}: no output named: {err}"));
+        // The default extent is the box, a square; the last one is twice as tall as wide.
+        let height = if args.contains(&"--extent") { 320 } else { 160 };
+        assert_png(Path::new(written), (400, height + 120));
+    }
+}
+
+#[test]
+fn bad_plot_requests_name_the_problem() {
+    let square = snapshot(
+        "plot-errors",
+        "examples/square_2d.toml",
+        &["ics.resolution=8"],
+    );
+    let s = square.to_str().unwrap();
+    let err = |args: &[&str]| {
+        let mut all = vec!["plot", s];
+        all.extend_from_slice(args);
+        let o = mithril(&all);
+        assert!(!o.status.success(), "{args:?} succeeded");
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let e = err(&["--projection", "temprature"]);
+    assert!(
+        e.contains("unknown field `temprature`") && e.contains("internal_energy"),
+        "{e}"
+    );
+    let e = err(&["--projection", "density", "--axis", "x"]);
+    assert!(e.contains("--axis") && e.contains("2D"), "{e}");
+    let e = err(&["--projection", "density", "--extent", "1,0,0,1"]);
+    assert!(e.contains("--extent"), "{e}");
+}
