@@ -35,7 +35,7 @@ pub struct Params {
     /// eta of MFV's dual-energy switch, in [0, 1): where the thermal energy
     /// from the total-energy update is below eta of the specific total energy u + v^2/2
     /// (a flow at Mach ~ 40 or more for eta = 1e-3), u follows the adiabatic
-    /// du/dt = -(P/rho) div v instead (Bryan et al. 1995 sec. 3.2). 0 turns it off.
+    /// du/dt = -(P/rho) div v instead (Bryan et al. 1995). 0 turns it off.
     pub dual_energy_eta: f64,
 }
 
@@ -295,9 +295,10 @@ pub trait Hydrodynamics<const D: usize>: Sync + Send {
     const MASS_FLUX: bool = false;
 
     /// Mass and velocity of particle `i` after a kick of length `dt` from `from`, with the
-    /// rates of the last force evaluation, which was made at the stored mass `parts.mass[i]`:
-    /// (m, v + a dt) for fixed masses. Schemes with `MASS_FLUX` kick the conserved mass and
-    /// momentum, m' = m + (dm/dt) dt and m' v' = m v + m_i a dt.
+    /// rates of the last force evaluation: (m, v + a dt) for fixed masses. Schemes with
+    /// `MASS_FLUX` kick the conserved mass and momentum, m' = m + (dm/dt) dt and
+    /// m' v' = m v + m_r a dt, with m_r the mass the rates were evaluated at (which the scheme
+    /// keeps).
     #[inline(always)]
     fn kick_momentum(
         &self,

@@ -103,10 +103,10 @@ impl<K: Kernel> Meshless<K> {
 
     /// Whether a particle with specific thermal energy `u` and velocity `v` is in the
     /// dual-energy regime: u < eta (u + v^2/2), where the total-energy update can no longer
-    /// resolve u (Bryan et al. 1995 eq. 17 form). MFV only: MFM's energy kick works on u
-    /// itself (its rates cancel at O(dt), not at the size of v^2) and keeps the thermal energy
-    /// of cold inflows without it (Noh 2D, 60 across: energy to 4e-14 without the switch,
-    /// 7e-3 with it), so MFM keeps total energy to round-off.
+    /// resolve u (the dual-energy test of Bryan et al. 1995). MFV only: MFM's energy kick works
+    /// on u itself (its rates cancel at O(dt), not at the size of v^2) and keeps the thermal
+    /// energy of cold inflows without it (Noh 2D, 60 across: energy to 4e-14 without the
+    /// switch, 7e-3 with it), so MFM keeps total energy to round-off.
     #[inline(always)]
     fn cold<const D: usize>(&self, u: f64, v: &Vector<D>) -> bool {
         self.method == Method::FiniteVolume && u < self.dual_energy * (u + 0.5 * v.norm2())
