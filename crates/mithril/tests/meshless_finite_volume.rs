@@ -5,7 +5,7 @@
 
 use crate::common;
 use crate::sedov;
-use crate::shock_tubes::{self, state};
+use crate::shock_tubes;
 
 use mithril::hydro::meshless::Meshless;
 use mithril::kernel::M4;
@@ -64,27 +64,8 @@ fn sod_is_more_accurate_than_gradh_sph_on_the_same_particles() {
 /// meets there, momentum to 1e-12, mass and total energy to round-off.
 #[test]
 fn toro_tests_meet_the_sph_thresholds_with_mass_and_energy_to_round_off() {
-    let cases = [
-        (
-            "mfv-toro1",
-            state(1.0, 0.75, 1.0),
-            state(0.125, 0.0, 0.1),
-            0.2,
-        ),
-        (
-            "mfv-toro2",
-            state(1.0, -2.0, 0.4),
-            state(1.0, 2.0, 0.4),
-            0.15,
-        ),
-        (
-            "mfv-toro3",
-            state(1.0, 0.0, 1000.0),
-            state(1.0, 0.0, 0.01),
-            0.012,
-        ),
-    ];
-    for (name, l, r, t) in cases {
+    for (k, l, r, t) in shock_tubes::toro_1_to_3() {
+        let name = &format!("mfv-toro{k}");
         let de = shock_tubes::check_riemann_with::<Mfv>(name, l, r, t, &[MFV]);
         assert!(de < 1e-13, "{name}: energy error {de:.3e}");
     }

@@ -93,6 +93,16 @@ pub(crate) fn state(density: f64, velocity: f64, pressure: f64) -> PrimitiveStat
     }
 }
 
+/// Toro (2009) tests 1-3 (table 4.1) as (test number, left, right, t_end): Sod with a sonic
+/// rarefaction, the 123 double rarefaction, the p_L / p_R = 1e5 shock.
+pub(crate) fn toro_1_to_3() -> [(usize, PrimitiveState, PrimitiveState, f64); 3] {
+    [
+        (1, state(1.0, 0.75, 1.0), state(0.125, 0.0, 0.1), 0.2),
+        (2, state(1.0, -2.0, 0.4), state(1.0, 2.0, 0.4), 0.15),
+        (3, state(1.0, 0.0, 1000.0), state(1.0, 0.0, 0.01), 0.012),
+    ]
+}
+
 pub(crate) fn sod_exact() -> RiemannProblem {
     RiemannProblem::new(state(1.0, 0.0, 1.0), state(0.125, 0.0, 0.1), 1.4).unwrap()
 }
