@@ -374,6 +374,17 @@ fn evrard_reference() -> Result<ReferenceTable> {
     crate::analysis::evrard::reference().map_err(|e| Error::Reference(e.to_string()))
 }
 
+/// log10 of the reference density against log10 r, for the Evrard figures.
+fn reference_curve(table: &ReferenceTable) -> Series {
+    let (r0, r1) = table.range();
+    let (a, b) = (r0.max(0.005).log10(), r1.min(1.0).log10());
+    curve("reference (1D, t = 0.8)", a, b, 400, |lr| {
+        table
+            .interpolate(1, 10f64.powf(lr))
+            .map_or(f64::NAN, f64::log10)
+    })
+}
+
 /// Evrard (1988) collapse to t = 0.8 against the 1D reference (`tests/evrard.rs`, where the
 /// metrics and the setup are explained): 20 log bins over 0.01 < r < 0.8, mean over bins of
 /// abs(log10 rho - log10 rho_ref) and abs(v_r - v_ref), Cullen & Dehnen (2010) switch, energy
@@ -455,13 +466,7 @@ pub(super) fn evrard(tier: Tier, dir: &Path) -> Result<Outcome> {
         });
         particles = m;
     }
-    let (r0, r1) = table.range();
-    let (a, b) = (r0.max(0.005).log10(), r1.min(1.0).log10());
-    series.push(curve("reference (1D, t = 0.8)", a, b, 400, |lr| {
-        table
-            .interpolate(1, 10f64.powf(lr))
-            .map_or(f64::NAN, f64::log10)
-    }));
+    series.push(reference_curve(&table));
     Ok(Outcome {
         particles,
         checks,
@@ -504,16 +509,7 @@ pub(super) fn evrard_schemes(_tier: Tier, dir: &Path, schemes: &[SchemeKind]) ->
             .map(|b| (b.radius.log10(), b.means[0].log10()))
             .collect()
     };
-    let mut series = Vec::new();
-    if let Some(table) = &table {
-        let (r0, r1) = table.range();
-        let (a, b) = (r0.max(0.005).log10(), r1.min(1.0).log10());
-        series.push(curve("reference (1D, t = 0.8)", a, b, 400, |lr| {
-            table
-                .interpolate(1, 10f64.powf(lr))
-                .map_or(f64::NAN, f64::log10)
-        }));
-    }
+    let series = table.iter().map(reference_curve).collect();
     let case = Case {
         text: EVRARD,
         sets: vec!["ics.particles=5000".into()],
