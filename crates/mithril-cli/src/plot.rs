@@ -5,10 +5,8 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, anyhow, bail};
-use mithril::io::snapshot::{SnapshotError, SnapshotMeta, read_snapshot};
-use mithril::kernel::{Kernel, KernelKind, M4, Quintic, WendlandC2, WendlandC4, WendlandC6};
-use mithril::particles::Particles;
-use mithril::render::{self, Image, Rendered, Sources, View, plane_axes};
+use mithril::render::snapshot::{self, DrawError, Mode, draw_snapshot};
+use mithril::render::{Image, RenderError, plane_axes};
 use plotters::prelude::*;
 
 /// What `mithril plot` was asked for.
@@ -26,120 +24,50 @@ pub struct Request {
     pub out: Option<PathBuf>,
 }
 
-/// The fields `plot` draws, by name.
-pub const FIELDS: [&str; 9] = [
-    "density",
-    "internal_energy",
-    "pressure",
-    "sound_speed",
-    "vx",
-    "vy",
-    "vz",
-    "speed",
-    "smoothing_length",
-];
-
-/// A particle field by name (`None` for density, which the images carry themselves).
-fn field_values<const D: usize>(p: &Particles<D>, name: &str) -> Result<Option<Vec<f64>>> {
-    let component = |k: usize| {
-        p.vel
-            .iter()
-            .map(|v| if k < D { v[k] } else { 0.0 })
-            .collect()
-    };
-    Ok(Some(match name {
-        "density" => return Ok(None),
-        "internal_energy" => p.u.clone(),
-        "pressure" => p.pressure.clone(),
-        "sound_speed" => p.sound_speed.clone(),
-        "vx" => component(0),
-        "vy" => component(1),
-        "vz" => component(2),
-        "speed" => p.vel.iter().map(|v| v.norm()).collect(),
-        "smoothing_length" => p.h.clone(),
-        _ => bail!("unknown field `{name}`; known: {}", FIELDS.join(", ")),
-    }))
-}
-
-/// Reads the snapshot in its own dimension and draws it.
+/// Reads the snapshot in its own dimension and draws it (`mithril::render::snapshot`).
 pub fn run(req: &Request) -> Result<PathBuf> {
-    match read_snapshot::<3>(&req.snapshot) {
-        Ok((parts, meta)) => draw(req, parts, meta),
-        Err(SnapshotError::DimensionMismatch { found: 2, .. }) => {
-            let (parts, meta) = read_snapshot::<2>(&req.snapshot)?;
-            draw(req, parts, meta)
+    let mode = if req.projection {
+        Mode::Projection
+    } else {
+        Mode::Slice
+    };
+    let drawn = draw_snapshot(
+        &req.snapshot,
+        &req.field,
+        &snapshot::Request {
+            mode,
+            axis: req.axis,
+            extent: req.extent,
+            pixels: req.pixels,
+            at: req.at,
+        },
+    )
+    .map_err(|e| match e {
+        DrawError::Render(RenderError::AxisOutOfPlane) => {
+            anyhow!("--axis: a 2D run is drawn in its own plane, --axis z")
         }
-        Err(SnapshotError::DimensionMismatch { found: 1, .. }) => {
-            bail!(
-                "{}: a 1D run has no images (plot its profile with h5py)",
-                req.snapshot.display()
-            )
+        DrawError::Render(RenderError::EmptyExtent(e)) => {
+            anyhow!("--extent: need a_min < a_max and b_min < b_max, got {e:?}")
         }
-        Err(e) => Err(e.into()),
-    }
-}
-
-fn draw<const D: usize>(
-    req: &Request,
-    mut parts: Particles<D>,
-    meta: SnapshotMeta,
-) -> Result<PathBuf> {
-    if parts.is_empty() {
-        bail!("{}: no gas particles to draw", req.snapshot.display());
-    }
-    if D == 2 && req.axis != 2 {
-        bail!("--axis: a 2D run is drawn in its own plane, --axis z");
-    }
-    if meta.h_is_support_radius {
-        let support = support_of(meta.kernel);
-        parts.h.iter_mut().for_each(|h| *h /= support);
-    }
-    let values = field_values(&parts, &req.field)?;
-    let (ia, ib) = plane_axes(req.axis);
-    let extent = match req.extent {
-        Some(e) => e,
-        None => default_extent(&parts, &meta, ia, ib),
-    };
-    let (wa, wb) = (extent[1] - extent[0], extent[3] - extent[2]);
-    if !(wa > 0.0 && wb > 0.0) {
-        bail!("--extent: need a_min < a_max and b_min < b_max, got {extent:?}");
-    }
-    let nx = req.pixels.max(1);
-    let ny = ((nx as f64 * wb / wa).round() as usize).max(1);
-    let at = req
-        .at
-        .unwrap_or(0.5 * (meta.box_min[req.axis] + meta.box_max[req.axis]));
-    let view = View {
-        axis: req.axis,
-        extent,
-        nx,
-        ny,
-        at,
-    };
-    let ghosts = periodic_images(&parts, &meta, values.as_deref(), (ia, ib));
-    let src = Sources {
-        pos: &ghosts.pos,
-        mass: &ghosts.mass,
-        rho: &ghosts.rho,
-        h: &ghosts.h,
-    };
-    let values = ghosts.values;
-    let rendered = match meta.kernel {
-        KernelKind::M4 => render_with::<M4, D>(req, &src, values.as_deref(), &view),
-        KernelKind::Quintic => render_with::<Quintic, D>(req, &src, values.as_deref(), &view),
-        KernelKind::WendlandC2 => render_with::<WendlandC2, D>(req, &src, values.as_deref(), &view),
-        KernelKind::WendlandC4 => render_with::<WendlandC4, D>(req, &src, values.as_deref(), &view),
-        KernelKind::WendlandC6 => render_with::<WendlandC6, D>(req, &src, values.as_deref(), &view),
-    }?;
+        DrawError::NoGas => anyhow!("{}: no gas particles to draw", req.snapshot.display()),
+        other => other.into(),
+    })?;
+    let (meta, view, rendered) = (&drawn.meta, &drawn.drawn.view, &drawn.drawn.rendered);
+    let d = meta.dimension;
+    let weighted = rendered.field.is_some();
     let image = rendered.field.as_ref().unwrap_or(&rendered.density);
     let axis_names = ["x", "y", "z"];
-    let what = match (req.projection, values.is_some(), D) {
+    let (ia, ib) = plane_axes(req.axis);
+    let what = match (req.projection, weighted, d) {
         (true, false, 3) => "column density".to_string(),
         (true, true, 3) => format!(
             "{} (density-weighted along {})",
             req.field, axis_names[req.axis]
         ),
-        (false, _, 3) => format!("{}, slice {} = {at:.4}", req.field, axis_names[req.axis]),
+        (false, _, 3) => format!(
+            "{}, slice {} = {:.4}",
+            req.field, axis_names[req.axis], view.at
+        ),
         _ => req.field.clone(),
     };
     let name = req
@@ -164,7 +92,7 @@ fn draw<const D: usize>(
         format!("{} {unit}", axis_names[ia]),
         format!("{} {unit}", axis_names[ib]),
     );
-    let quantity = if req.projection && values.is_none() && D == 3 {
+    let quantity = if req.projection && !weighted && d == 3 {
         "column density"
     } else {
         req.field.as_str()
@@ -177,117 +105,6 @@ fn draw<const D: usize>(
     png(image, &title, &labels, &bar_label, req.log, &out)
         .with_context(|| format!("cannot draw {}", out.display()))?;
     Ok(out)
-}
-
-/// The particles with their periodic images across the box faces on the image's axes, as far
-/// as their kernels reach (2h for the widest-supported kernel, 3h), so that a periodic box is
-/// drawn without darkened edges.
-struct WithImages<const D: usize> {
-    pos: Vec<mithril::math::Vector<D>>,
-    mass: Vec<f64>,
-    rho: Vec<f64>,
-    h: Vec<f64>,
-    values: Option<Vec<f64>>,
-}
-
-fn periodic_images<const D: usize>(
-    p: &Particles<D>,
-    meta: &SnapshotMeta,
-    values: Option<&[f64]>,
-    (ia, ib): (usize, usize),
-) -> WithImages<D> {
-    let mut out = WithImages {
-        pos: p.pos.clone(),
-        mass: p.mass.clone(),
-        rho: p.rho.clone(),
-        h: p.h.clone(),
-        values: values.map(<[f64]>::to_vec),
-    };
-    let support = support_of(meta.kernel);
-    let shifts = |k: usize, x: f64, reach: f64| -> Vec<f64> {
-        let (lo, hi) = (meta.box_min[k], meta.box_max[k]);
-        let l = hi - lo;
-        if k >= D || !meta.periodic[k] || l <= 0.0 {
-            return vec![0.0];
-        }
-        let mut s = vec![0.0];
-        if x - lo < reach {
-            s.push(l);
-        }
-        if hi - x < reach {
-            s.push(-l);
-        }
-        s
-    };
-    for j in 0..p.len() {
-        let reach = support * p.h[j];
-        for sa in shifts(ia, p.pos[j][ia], reach) {
-            for sb in shifts(ib, p.pos[j][ib], reach) {
-                if sa == 0.0 && sb == 0.0 {
-                    continue;
-                }
-                let mut x = p.pos[j];
-                x[ia] += sa;
-                if ib < D {
-                    x[ib] += sb;
-                }
-                out.pos.push(x);
-                out.mass.push(p.mass[j]);
-                out.rho.push(p.rho[j]);
-                out.h.push(p.h[j]);
-                if let (Some(v), Some(all)) = (values, out.values.as_mut()) {
-                    all.push(v[j]);
-                }
-            }
-        }
-    }
-    out
-}
-
-fn render_with<K: Kernel, const D: usize>(
-    req: &Request,
-    src: &Sources<D>,
-    values: Option<&[f64]>,
-    view: &View,
-) -> Result<Rendered> {
-    let r = if req.projection {
-        render::projection::<K, D>(src, values, view)
-    } else {
-        render::slice::<K, D>(src, values, view)
-    };
-    r.map_err(|e| anyhow!("{e}"))
-}
-
-fn support_of(kind: KernelKind) -> f64 {
-    match kind {
-        KernelKind::M4 => M4::SUPPORT,
-        KernelKind::Quintic => Quintic::SUPPORT,
-        KernelKind::WendlandC2 => WendlandC2::SUPPORT,
-        KernelKind::WendlandC4 => WendlandC4::SUPPORT,
-        KernelKind::WendlandC6 => WendlandC6::SUPPORT,
-    }
-}
-
-/// The box on the plane axes where it has width, else the particles' range.
-fn default_extent<const D: usize>(
-    p: &Particles<D>,
-    meta: &SnapshotMeta,
-    ia: usize,
-    ib: usize,
-) -> [f64; 4] {
-    let range = |k: usize| {
-        let (lo, hi) = (meta.box_min[k], meta.box_max[k]);
-        if hi > lo {
-            (lo, hi)
-        } else {
-            let lo = p.pos.iter().map(|x| x[k]).fold(f64::INFINITY, f64::min);
-            let hi = p.pos.iter().map(|x| x[k]).fold(f64::NEG_INFINITY, f64::max);
-            let pad = 0.02 * (hi - lo).max(1e-300);
-            (lo - pad, hi + pad)
-        }
-    };
-    let ((a0, a1), (b0, b1)) = (range(ia), range(ib));
-    [a0, a1, b0, b1]
 }
 
 /// Viridis (van der Walt & Smith 2015, matplotlib's default map) at nine evenly spaced stops.

@@ -20,6 +20,7 @@
 //! of particles, each into its own buffer, summed at the end.
 
 pub mod projected_kernel;
+pub mod snapshot;
 
 use rayon::prelude::*;
 
@@ -194,36 +195,65 @@ fn clip(lo: i64, hi: i64, n: usize) -> std::ops::Range<usize> {
 /// stands for its integral (to ~1e-4 at 8 pixels, `uniform_cube_projects_to_rho_times_length`).
 const RESOLVED: f64 = 4.0;
 
-/// Adds `f` over particle chunks, each chunk into its own pair of images, then sums them.
+/// Adds `deposit` over particle chunks, each chunk into its own pair of images (and with its
+/// own scratch buffer, reused from particle to particle), then sums them.
 fn accumulate(
     n: usize,
     view: &View,
-    deposit: impl Fn(usize, &mut [f64], &mut [f64]) + Sync,
+    deposit: impl Fn(usize, &mut [f64], &mut [f64], &mut Vec<f64>) + Sync,
 ) -> (Vec<f64>, Vec<f64>) {
     let pixels = view.nx * view.ny;
     let chunk = (n / (4 * rayon::current_num_threads()).max(1)).max(1024);
-    (0..n)
+    let (w, wa, _) = (0..n)
         .into_par_iter()
         .with_min_len(chunk)
         .fold(
-            || (vec![0.0; pixels], vec![0.0; pixels]),
-            |(mut w, mut wa), j| {
-                deposit(j, &mut w, &mut wa);
-                (w, wa)
+            || (vec![0.0; pixels], vec![0.0; pixels], Vec::new()),
+            |(mut w, mut wa, mut scratch), j| {
+                deposit(j, &mut w, &mut wa, &mut scratch);
+                (w, wa, scratch)
             },
         )
         .reduce(
-            || (vec![0.0; pixels], vec![0.0; pixels]),
-            |(mut w, mut wa), (u, ua)| {
+            || (vec![0.0; pixels], vec![0.0; pixels], Vec::new()),
+            |(mut w, mut wa, scratch), (u, ua, _)| {
                 for (x, y) in w.iter_mut().zip(&u) {
                     *x += y;
                 }
                 for (x, y) in wa.iter_mut().zip(&ua) {
                     *x += y;
                 }
-                (w, wa)
+                (w, wa, scratch)
             },
-        )
+        );
+    (w, wa)
+}
+
+/// One image row of one particle's kernel: pixel k of `cells` receives scale G(q) with the
+/// table coordinate q^2 per_q2 = x2c[k] + y2c (the column's and the row's squared distances
+/// from the particle, pre-scaled). The renderer's innermost loop: one addition and one
+/// branch-free table lookup per pixel.
+#[inline(always)]
+fn deposit_row(table: &ProjectedKernel, cells: &mut [f64], x2c: &[f64], y2c: f64, scale: f64) {
+    for (cell, &x) in cells.iter_mut().zip(x2c) {
+        *cell += scale * table.f_of_index(x + y2c);
+    }
+}
+
+/// As `deposit_row`, and `value` times the weight into `field`.
+#[inline(always)]
+fn deposit_row_weighted(
+    table: &ProjectedKernel,
+    (cells, field): (&mut [f64], &mut [f64]),
+    x2c: &[f64],
+    y2c: f64,
+    (scale, value): (f64, f64),
+) {
+    for ((cell, f), &x) in cells.iter_mut().zip(field.iter_mut()).zip(x2c) {
+        let w = scale * table.f_of_index(x + y2c);
+        *cell += w;
+        *f += w * value;
+    }
 }
 
 /// The projection of `values` (or of the density alone) along `view.axis` with kernel `K`
@@ -234,77 +264,82 @@ pub fn projection<K: Kernel, const D: usize>(
     view: &View,
 ) -> Result<Rendered, RenderError> {
     check(src, values, view)?;
-    let table = ProjectedKernel::new::<K>();
+    let table = if D == 3 {
+        ProjectedKernel::new::<K>()
+    } else {
+        ProjectedKernel::planar::<K>()
+    };
     let (ia, ib) = plane_axes(view.axis);
     let e = view.extent;
     let (da, db) = (
         (e[1] - e[0]) / view.nx as f64,
         (e[3] - e[2]) / view.ny as f64,
     );
-    let shape = |q2: f64| {
-        if D == 3 {
-            table.f_of_q2(q2)
-        } else {
-            K::f(q2.sqrt()) * K::sigma(2)
-        }
-    };
-    let (w, wa) = accumulate(src.pos.len(), view, |j, w, wa| {
+    let (w, wa) = accumulate(src.pos.len(), view, |j, w, wa, x2c| {
         let (a, b) = (src.pos[j][ia], src.pos[j][ib]);
         let h = src.h[j];
         let reach = K::SUPPORT * h;
         let (i0, i1, j0, j1) = footprint(view, a, b, reach);
         let m = src.mass[j];
         let value = values.map_or(0.0, |v| v[j]);
-        let inv_h2 = 1.0 / (h * h);
+        // Table coordinate per unit of squared distance: q^2 per_q2 = r^2 c.
+        let c = table.per_q2() / (h * h);
+        let row_y2c = |pj: i64| {
+            let y = e[2] + (pj as f64 + 0.5) * db - b;
+            (y, y * y * c)
+        };
         // A kernel that spans several pixels is sampled well enough that its pixel sum is its
         // integral (F is normalised; m F / h^2); a smaller one is normalised over every pixel
-        // it reaches, inside the view or not, so that it deposits exactly its mass.
-        let total = if reach > RESOLVED * da.max(db) {
-            1.0 / (inv_h2 * da * db)
+        // it reaches, inside the view or not, so that it deposits exactly its mass. The
+        // columns' x^2 c are computed once per particle: over the columns in the view
+        // (resolved), or over the whole footprint (normalised).
+        let resolved = reach > RESOLVED * da.max(db);
+        let (c0, c1) = if resolved {
+            let cols = clip(i0, i1, view.nx);
+            (cols.start as i64, cols.end as i64)
         } else {
-            let mut total = 0.0;
-            for pj in j0..j1 {
-                let y = e[2] + (pj as f64 + 0.5) * db - b;
-                let mut x = e[0] + (i0 as f64 + 0.5) * da - a;
-                for _ in i0..i1 {
-                    total += shape((x * x + y * y) * inv_h2);
-                    x += da;
-                }
-            }
-            total
+            (i0, i1)
+        };
+        x2c.clear();
+        x2c.extend((c0..c1).map(|k| {
+            let x = e[0] + (k as f64 + 0.5) * da - a;
+            x * x * c
+        }));
+        let total = if resolved {
+            h * h / (da * db)
+        } else {
+            (j0..j1)
+                .map(|pj| {
+                    let y2c = row_y2c(pj).1;
+                    x2c.iter().map(|&x| table.f_of_index(x + y2c)).sum::<f64>()
+                })
+                .sum()
         };
         if total > 0.0 {
             let scale = m / (total * da * db);
-            let cj = clip(j0, j1, view.ny);
-            for pj in cj {
-                let y = e[2] + (pj as f64 + 0.5) * db - b;
+            for pj in clip(j0, j1, view.ny) {
+                let (y, y2c) = row_y2c(pj as i64);
                 if y.abs() >= reach {
                     continue;
                 }
                 // Only the chord of the support circle on this row.
                 let half = (reach * reach - y * y).sqrt();
                 let (r0, r1) = footprint_row(view, a, half);
-                let ci = clip(r0.max(i0), r1.min(i1), view.nx);
-                let y2 = y * y * inv_h2;
-                let row = pj * view.nx;
-                let x0 = e[0] + (ci.start as f64 + 0.5) * da - a;
-                let cells = &mut w[row + ci.start..row + ci.end];
+                let ci = clip(r0.max(c0), r1.min(c1), view.nx);
+                if ci.is_empty() {
+                    continue;
+                }
+                let xs = &x2c[(ci.start as i64 - c0) as usize..(ci.end as i64 - c0) as usize];
+                let span = pj * view.nx + ci.start..pj * view.nx + ci.end;
                 match values {
-                    None => {
-                        for (k, cell) in cells.iter_mut().enumerate() {
-                            let x = x0 + k as f64 * da;
-                            *cell += scale * shape(x * x * inv_h2 + y2);
-                        }
-                    }
-                    Some(_) => {
-                        let field = &mut wa[row + ci.start..row + ci.end];
-                        for (k, (cell, f)) in cells.iter_mut().zip(field.iter_mut()).enumerate() {
-                            let x = x0 + k as f64 * da;
-                            let c = scale * shape(x * x * inv_h2 + y2);
-                            *cell += c;
-                            *f += c * value;
-                        }
-                    }
+                    None => deposit_row(&table, &mut w[span], xs, y2c, scale),
+                    Some(_) => deposit_row_weighted(
+                        &table,
+                        (&mut w[span.clone()], &mut wa[span]),
+                        xs,
+                        y2c,
+                        (scale, value),
+                    ),
                 }
             }
         } else {
@@ -340,7 +375,7 @@ pub fn slice<K: Kernel, const D: usize>(
         (e[1] - e[0]) / view.nx as f64,
         (e[3] - e[2]) / view.ny as f64,
     );
-    let (w, wa) = accumulate(src.pos.len(), view, |j, w, wa| {
+    let (w, wa) = accumulate(src.pos.len(), view, |j, w, wa, _| {
         let h = src.h[j];
         let reach = K::SUPPORT * h;
         let dz = src.pos[j][view.axis] - view.at;
@@ -518,10 +553,11 @@ mod tests {
 
     /// Speed: 1e6 particles (a 100^3 lattice, h = 1.2 spacings, so each kernel covers about
     /// 1500 pixels) projected onto 1000^2 pixels on one thread, against issue 17's 2 s. NOT MET
-    /// yet: measured 14.5 s (about 10 ns per pixel update); the mass in the image is right to
-    /// 1.6e-7. Long tier (it builds its own one-thread pool and times it).
+    /// yet: best of 3 measured 4.4 s (about 3 ns per pixel update, 2.3x faster than the
+    /// per-pixel float-to-index cast it replaced, measured side by side); the mass in the image
+    /// is right to 1.6e-7. Long tier (it builds its own one-thread pool and times it).
     #[test]
-    #[ignore = "timing, and not met yet: 14.5 s measured against the 2 s target"]
+    #[ignore = "timing, and not met yet: 4.4 s measured against the 2 s target"]
     fn a_million_particles_project_in_under_two_seconds() {
         let (pos, mass, rho, h) = lattice(100, 1.2);
         let src = Sources {

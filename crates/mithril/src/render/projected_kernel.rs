@@ -2,13 +2,16 @@
 //! F(q) = integral over s of W(sqrt(q^2 + s^2), h = 1) ds,
 //! so that a particle's column density at projected distance R is m F(R/h) / h^2 (the
 //! projected kernel of SPH images; e.g. Price 2007, SPLASH, sec. 3.2). F is normalised in 2D:
-//! the integral of F(|q|) over the plane is 1.
+//! the integral of F(|q|) over the plane is 1. The same table holds the 2D kernel itself for
+//! the images of 2D runs.
 
 use crate::kernel::Kernel;
 
-/// F tabulated on a uniform grid in q^2 over [0, SUPPORT^2], linearly interpolated.
+/// A radial image kernel G(q) (the projected kernel F of 3D runs, or the 2D kernel itself)
+/// tabulated on a uniform grid in q^2 over [0, SUPPORT^2] and linearly interpolated. Each entry
+/// holds the value and the step to the next one, so that one lookup reads one 16-byte pair.
 pub struct ProjectedKernel {
-    table: Vec<f64>,
+    table: Box<[[f64; 2]; ENTRIES + 1]>,
     /// Table entries per unit of q^2.
     per_q2: f64,
 }
@@ -21,30 +24,69 @@ const ENTRIES: usize = 4096;
 const PANELS: usize = 256;
 
 impl ProjectedKernel {
+    /// F(q), the line-of-sight integral of the 3D kernel (module doc).
     pub fn new<K: Kernel>() -> Self {
-        let s = K::SUPPORT;
-        let support2 = s * s;
-        // Entry ENTRIES is F(S) = 0; one more zero lets the clamped index interpolate.
-        let table = (0..=ENTRIES + 1)
-            .map(|k| {
-                let q2 = support2 * k as f64 / ENTRIES as f64;
-                line_integral::<K>(q2)
-            })
-            .collect();
+        Self::tabulate::<K>(line_integral::<K>)
+    }
+
+    /// The 2D kernel W(q, h = 1) = sigma_2 f(q) itself: a 2D run's image is its own plane.
+    pub fn planar<K: Kernel>() -> Self {
+        Self::tabulate::<K>(|q2| {
+            if q2 >= K::SUPPORT * K::SUPPORT {
+                0.0
+            } else {
+                K::f(q2.sqrt()) * K::sigma(2)
+            }
+        })
+    }
+
+    fn tabulate<K: Kernel>(g: impl Fn(f64) -> f64) -> Self {
+        let support2 = K::SUPPORT * K::SUPPORT;
+        // Entry ENTRIES is G(S) = 0 with a zero step, so the clamped index needs no branch.
+        let value = |k: usize| {
+            if k >= ENTRIES {
+                0.0
+            } else {
+                g(support2 * k as f64 / ENTRIES as f64)
+            }
+        };
+        let mut table = Box::new([[0.0; 2]; ENTRIES + 1]);
+        for (k, entry) in table.iter_mut().enumerate() {
+            let (a, b) = (value(k), value(k + 1));
+            *entry = [a, b - a];
+        }
         Self {
             table,
             per_q2: ENTRIES as f64 / support2,
         }
     }
 
-    /// F at q^2 (zero beyond the support: the table ends in two zeros and the index is
-    /// clamped to them, so there is no branch).
+    /// Table entries per unit of q^2: `f_of_index(q2 * per_q2())` is `f_of_q2(q2)`.
+    #[inline(always)]
+    pub fn per_q2(&self) -> f64 {
+        self.per_q2
+    }
+
+    /// G at q^2 (zero beyond the support).
     #[inline(always)]
     pub fn f_of_q2(&self, q2: f64) -> f64 {
-        let x = (q2 * self.per_q2).min(ENTRIES as f64);
-        let k = x as usize;
-        let t = x - k as f64;
-        self.table[k] * (1.0 - t) + self.table[k + 1] * t
+        self.f_of_index(q2 * self.per_q2)
+    }
+
+    /// G at the table coordinate x = q^2 per_q2 >= 0, linear between entries. The entry index
+    /// comes from the low mantissa bits of (x - 1/2) + 1.5 * 2^52, which hold x - 1/2 rounded
+    /// to an integer: k = floor(x), or x - 1 for an integer x (then the weight of the next
+    /// entry is 1, the same value). Unlike a float-to-integer cast this is branch-free
+    /// arithmetic. Beyond the support x is clamped to the last entry, which is zero with a zero
+    /// step; the clamp of k also bounds the index, so there is no bounds check.
+    #[inline(always)]
+    pub fn f_of_index(&self, x: f64) -> f64 {
+        const ROUNDER: f64 = 6755399441055744.0; // 1.5 * 2^52
+        let x = x.min(ENTRIES as f64);
+        let y = (x - 0.5) + ROUNDER;
+        let k = (y.to_bits() as u32 as usize).min(ENTRIES);
+        let [value, step] = self.table[k];
+        value + step * (x - (y - ROUNDER))
     }
 }
 
@@ -76,9 +118,15 @@ mod tests {
     use crate::kernel::{M4, Quintic, WendlandC2, WendlandC4, WendlandC6};
 
     /// The projected kernel is normalised in 2D (integral of F over the plane = 1, the 3D
-    /// kernel's normalisation) to 1e-6 for every kernel, and vanishes at the support.
+    /// kernel's normalisation) to 1e-6 for every kernel, and vanishes at the support; so does
+    /// the tabulated 2D kernel.
     fn normalised<K: Kernel>() {
-        let p = ProjectedKernel::new::<K>();
+        for p in [ProjectedKernel::new::<K>(), ProjectedKernel::planar::<K>()] {
+            normalised_table::<K>(&p);
+        }
+    }
+
+    fn normalised_table<K: Kernel>(p: &ProjectedKernel) {
         let n = 20000;
         let s = K::SUPPORT;
         let dq = s / n as f64;
