@@ -52,12 +52,13 @@ pub fn load<const D: usize>(
         // as the start of the density solve, which sets the final h.
         parts.h.iter_mut().for_each(|h| *h *= 0.5);
     }
-    check(&parts, boundary, path, meta.kind)?;
+    check_particles(&parts, boundary, path, meta.kind)?;
     Ok((parts, meta))
 }
 
-/// The load-time checks of the module doc; the first problem found is the error.
-fn check<const D: usize>(
+/// The load-time checks of the module doc; the first problem found is the error, which names
+/// `path`. (The Python module's `write_ic` runs them before it writes a file.)
+pub fn check_particles<const D: usize>(
     parts: &Particles<D>,
     boundary: &boundary::Params,
     path: &Path,

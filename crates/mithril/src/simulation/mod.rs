@@ -204,9 +204,20 @@ fn run_from(
 /// A simulation in `D` dimensions of whichever scheme and kernel its parameters name, behind
 /// one vtable: `build` makes that choice once, and every call runs the code monomorphised for
 /// that scheme and kernel (the CLI, `validate` and the tests all come through here).
-pub trait DynSimulation<const D: usize> {
+pub trait DynSimulation<const D: usize>: Send {
     fn parts(&self) -> &Particles<D>;
     fn time(&self) -> f64;
+    /// Steps taken so far.
+    fn step_count(&self) -> u64;
+    /// The resolved parameters the run uses.
+    fn params(&self) -> &Parameters;
+    /// The output folder (`output.dir`).
+    fn out_dir(&self) -> &Path;
+    /// Moves the end of the run to `t_end`, which must lie after the current time (the Python
+    /// module's `Simulation.run(t_end)` continues a run this way).
+    fn set_t_end(&mut self, t_end: f64) -> Result<()>;
+    /// Writes the current state to `path` as a snapshot (atomically).
+    fn write_snapshot_to(&self, path: &Path) -> Result<()>;
     fn run(&mut self, monitor: &mut dyn Monitor) -> Result<RunSummary>;
     fn timestep(&self) -> f64;
     fn advance(&mut self, dt: f64) -> Result<()>;
@@ -222,6 +233,40 @@ impl<const D: usize, S: Hydrodynamics<D>> DynSimulation<D> for Simulation<D, S> 
     }
     fn time(&self) -> f64 {
         self.time
+    }
+    fn step_count(&self) -> u64 {
+        self.step
+    }
+    fn params(&self) -> &Parameters {
+        &self.params
+    }
+    fn out_dir(&self) -> &Path {
+        &self.out_dir
+    }
+    fn set_t_end(&mut self, t_end: f64) -> Result<()> {
+        if !(t_end > self.time) {
+            return Err(Error::Param(crate::config::ParamError {
+                location: "parameters".into(),
+                key: "simulation.t_end".into(),
+                message: format!(
+                    "must lie after the current time {:.16e}, got {t_end}",
+                    self.time
+                ),
+            }));
+        }
+        let mut p = self.params.clone().into_inner();
+        p.simulation.t_end = t_end;
+        self.params = p.validated().map_err(|inv| {
+            Error::Param(crate::config::ParamError {
+                location: "parameters".into(),
+                key: inv.key.to_string(),
+                message: inv.message,
+            })
+        })?;
+        Ok(())
+    }
+    fn write_snapshot_to(&self, path: &Path) -> Result<()> {
+        Simulation::write_snapshot_to(self, path)
     }
     fn run(&mut self, monitor: &mut dyn Monitor) -> Result<RunSummary> {
         Simulation::run(self, monitor)
@@ -244,6 +289,42 @@ impl<const D: usize, S: Hydrodynamics<D>> DynSimulation<D> for Simulation<D, S> 
                 .downcast_ref::<crate::nbody::module::StarsModule<D>>()
                 .map(|s| &s.stars)
         })
+    }
+}
+
+/// A fresh simulation in whichever dimension its parameters name: for callers that learn D
+/// only at run time (the Python module). Building it here keeps the monomorphised engine in
+/// this crate; the caller only calls through `DynSimulation`.
+pub enum AnySimulation {
+    D1(Box<dyn DynSimulation<1>>),
+    D2(Box<dyn DynSimulation<2>>),
+    D3(Box<dyn DynSimulation<3>>),
+}
+
+impl AnySimulation {
+    /// Makes the initial conditions, prepares the output folder and evaluates the first
+    /// forces (`build`). Grid runs (`[grid]`) are not particle simulations and are refused.
+    pub fn build(params: Validated<Parameters>) -> Result<Self> {
+        if params.grid.enabled() {
+            return Err(Error::Param(crate::config::ParamError {
+                location: "parameters".into(),
+                key: "grid".into(),
+                message: "a grid run has no particles to step; run it with `mithril run`".into(),
+            }));
+        }
+        Ok(match params.simulation.dimensions {
+            1 => Self::D1(build::<1>(params, Start::Fresh)?),
+            2 => Self::D2(build::<2>(params, Start::Fresh)?),
+            _ => Self::D3(build::<3>(params, Start::Fresh)?),
+        })
+    }
+
+    pub fn dimensions(&self) -> usize {
+        match self {
+            Self::D1(_) => 1,
+            Self::D2(_) => 2,
+            Self::D3(_) => 3,
+        }
     }
 }
 
