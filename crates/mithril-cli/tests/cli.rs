@@ -5,6 +5,8 @@
 mod output_folder;
 #[path = "plot.rs"]
 mod plot;
+#[path = "python_module.rs"]
+mod python_module;
 #[path = "restart_signals.rs"]
 mod restart_signals;
 #[path = "t0_snapshot.rs"]
