@@ -10,6 +10,7 @@
 // `!(x > 0.0)` is the house idiom for "not positive, or NaN": it must stay negated.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod analysis;
 mod arrays;
 mod ics;
 mod render;
@@ -66,6 +67,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(render::render_snapshot, m)?)?;
     m.add_function(wrap_pyfunction!(render::render_particles, m)?)?;
     m.add_function(wrap_pyfunction!(simulation::check_parameters, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::sedov, m)?)?;
     m.add("FIELDS", mithril::render::snapshot::FIELDS.to_vec())?;
     Ok(())
 }

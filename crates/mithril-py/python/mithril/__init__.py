@@ -25,7 +25,7 @@ from ._native import FIELDS, MithrilError, ParameterError
 from ._toml import dumps as _toml_dumps
 from .profile import profile
 from .snapshot import ParticleData, Snapshot, load, to_yt
-from . import render
+from . import analysis, render
 
 __all__ = [
     "FIELDS",
@@ -34,6 +34,7 @@ __all__ = [
     "ParticleData",
     "Simulation",
     "Snapshot",
+    "analysis",
     "check",
     "load",
     "profile",
