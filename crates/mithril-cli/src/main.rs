@@ -3,6 +3,7 @@
 mod bench;
 mod font;
 mod plot;
+mod profile;
 mod validate;
 
 use std::io::IsTerminal;
@@ -122,19 +123,33 @@ enum Command {
     /// field's density-weighted mean along the line of sight) or a slice, with the run's
     /// kernel, axes in its code units and a colour bar.
     Plot {
-        /// Snapshot (HDF5).
+        /// Snapshot (HDF5), or with --movie an output folder.
         snapshot: PathBuf,
+        /// Draw every snapshot_NNNN.hdf5 of the output folder SNAPSHOT, one frame each with one
+        /// colour range, into --out (default: SNAPSHOT/movie).
+        #[arg(long)]
+        movie: bool,
         /// Project FIELD along --axis (`density` gives the column density).
         #[arg(
             long,
             value_name = "FIELD",
-            conflicts_with = "slice",
-            required_unless_present = "slice"
+            conflicts_with_all = ["slice", "profile"],
+            required_unless_present_any = ["slice", "profile"]
         )]
         projection: Option<String>,
         /// Slice FIELD through the plane --axis = --at.
-        #[arg(long, value_name = "FIELD")]
+        #[arg(long, value_name = "FIELD", conflicts_with = "profile")]
         slice: Option<String>,
+        /// The mass-weighted radial profile of FIELD about --center, with the exact solution of
+        /// the run's problem where there is one (Sedov, the Evrard reference at t = 0.8).
+        #[arg(long, value_name = "FIELD", conflicts_with = "movie")]
+        profile: Option<String>,
+        /// The profile's centre (default: the box centre, else the centre of mass).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        center: Option<Vec<f64>>,
+        /// Radial bins of the profile.
+        #[arg(long, default_value_t = 50)]
+        bins: usize,
         /// Line-of-sight axis: x, y or z (2D runs: z).
         #[arg(long, default_value = "z")]
         axis: String,
@@ -150,7 +165,8 @@ enum Command {
         /// Colour by log10 of the values.
         #[arg(long)]
         log: bool,
-        /// Output PNG (default: SNAPSHOT_FIELD_KIND_AXIS.png next to the snapshot).
+        /// Output PNG (default: SNAPSHOT_FIELD_KIND_AXIS.png next to the snapshot); with
+        /// --movie the folder of the frames.
         #[arg(long)]
         out: Option<PathBuf>,
         /// Worker threads (default: all cores).
@@ -467,8 +483,12 @@ fn execute(cli: Cli) -> Result<ExitCode> {
         }
         Command::Plot {
             snapshot,
+            movie,
             projection,
             slice,
+            profile,
+            center,
+            bins,
             axis,
             extent,
             pixels,
@@ -478,6 +498,18 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             threads,
         } => {
             set_threads(threads)?;
+            if let Some(field) = profile {
+                let (written, summary) = profile::run(&profile::Request {
+                    snapshot,
+                    field,
+                    center,
+                    bins,
+                    out,
+                })?;
+                eprintln!("mithril: plot: {summary}");
+                eprintln!("mithril: plot: wrote {}", written.display());
+                return Ok(ExitCode::SUCCESS);
+            }
             let axis = match axis.as_str() {
                 "x" => 0,
                 "y" => 1,
@@ -505,8 +537,24 @@ fn execute(cli: Cli) -> Result<ExitCode> {
                 log,
                 out,
             };
-            let written = plot::run(&request)?;
-            eprintln!("mithril: plot: wrote {}", written.display());
+            if movie {
+                let frames = plot::movie(&request)?;
+                let folder = frames[0].parent().unwrap_or(std::path::Path::new("."));
+                eprintln!(
+                    "mithril: plot: wrote {} frames in {}",
+                    frames.len(),
+                    folder.display()
+                );
+            } else {
+                if request.snapshot.is_dir() {
+                    anyhow::bail!(
+                        "{} is a folder: give --movie to draw each of its snapshots",
+                        request.snapshot.display()
+                    );
+                }
+                let written = plot::run(&request)?;
+                eprintln!("mithril: plot: wrote {}", written.display());
+            }
         }
         Command::Check { params, set } => {
             let p = Parameters::load(&params, &set)?;

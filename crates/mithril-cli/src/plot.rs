@@ -24,15 +24,23 @@ pub struct Request {
     pub out: Option<PathBuf>,
 }
 
+/// A drawn snapshot ready to be written: the image and its labels.
+struct Picture {
+    image: Image,
+    title: String,
+    labels: (String, String),
+    bar_label: String,
+}
+
 /// Reads the snapshot in its own dimension and draws it (`mithril::render::snapshot`).
-pub fn run(req: &Request) -> Result<PathBuf> {
+fn draw(req: &Request, path: &Path) -> Result<Picture> {
     let mode = if req.projection {
         Mode::Projection
     } else {
         Mode::Slice
     };
     let drawn = draw_snapshot(
-        &req.snapshot,
+        path,
         &req.field,
         &snapshot::Request {
             mode,
@@ -49,13 +57,14 @@ pub fn run(req: &Request) -> Result<PathBuf> {
         DrawError::Render(RenderError::EmptyExtent(e)) => {
             anyhow!("--extent: need a_min < a_max and b_min < b_max, got {e:?}")
         }
-        DrawError::NoGas => anyhow!("{}: no gas particles to draw", req.snapshot.display()),
+        DrawError::NoGas => anyhow!("{}: no gas particles to draw", path.display()),
         other => other.into(),
     })?;
-    let (meta, view, rendered) = (&drawn.meta, &drawn.drawn.view, &drawn.drawn.rendered);
+    let (meta, view) = (&drawn.meta, &drawn.drawn.view);
     let d = meta.dimension;
+    let rendered = drawn.drawn.rendered;
     let weighted = rendered.field.is_some();
-    let image = rendered.field.as_ref().unwrap_or(&rendered.density);
+    let image = rendered.field.unwrap_or(rendered.density);
     let axis_names = ["x", "y", "z"];
     let (ia, ib) = plane_axes(req.axis);
     let what = match (req.projection, weighted, d) {
@@ -70,23 +79,7 @@ pub fn run(req: &Request) -> Result<PathBuf> {
         ),
         _ => req.field.clone(),
     };
-    let name = req
-        .snapshot
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let title = format!("{name}: {what}, t = {:.4}", meta.time);
-    let out = req.out.clone().unwrap_or_else(|| {
-        let kind = if req.projection {
-            "projection"
-        } else {
-            "slice"
-        };
-        req.snapshot.with_file_name(format!(
-            "{name}_{}_{kind}_{}.png",
-            req.field, axis_names[req.axis]
-        ))
-    });
+    let title = format!("{}: {what}, t = {:.4}", stem(path), meta.time);
     let unit = format!("[{:.4e} cm]", meta.units.length_cm);
     let labels = (
         format!("{} {unit}", axis_names[ia]),
@@ -102,9 +95,100 @@ pub fn run(req: &Request) -> Result<PathBuf> {
     } else {
         quantity.to_string()
     };
-    png(image, &title, &labels, &bar_label, req.log, &out)
-        .with_context(|| format!("cannot draw {}", out.display()))?;
+    Ok(Picture {
+        image,
+        title,
+        labels,
+        bar_label,
+    })
+}
+
+fn stem(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+/// The PNG's name for `snapshot`: SNAPSHOT_FIELD_KIND_AXIS.png.
+fn file_name(req: &Request, snapshot: &Path) -> String {
+    let kind = if req.projection {
+        "projection"
+    } else {
+        "slice"
+    };
+    format!(
+        "{}_{}_{kind}_{}.png",
+        stem(snapshot),
+        req.field,
+        ["x", "y", "z"][req.axis]
+    )
+}
+
+/// Draws one snapshot to `req.out` (default: beside the snapshot).
+pub fn run(req: &Request) -> Result<PathBuf> {
+    let picture = draw(req, &req.snapshot)?;
+    let out = req
+        .out
+        .clone()
+        .unwrap_or_else(|| req.snapshot.with_file_name(file_name(req, &req.snapshot)));
+    let range = value_range(&picture.image, req.log)?;
+    write(&picture, range, req.log, &out)?;
     Ok(out)
+}
+
+/// Draws every `snapshot_NNNN.hdf5` of the output folder `req.snapshot`, in order, one frame
+/// each, into `req.out` (default: OUTPUT_DIR/movie), all with the colour range of the whole
+/// sequence so that the frames can be played as a movie. Returns the frames.
+pub fn movie(req: &Request) -> Result<Vec<PathBuf>> {
+    let dir = &req.snapshot;
+    let mut snapshots: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| format!("cannot read the output folder {}", dir.display()))?
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .and_then(|n| n.strip_prefix("snapshot_"))
+                .and_then(|n| n.strip_suffix(".hdf5"))
+                .is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()))
+        })
+        .collect();
+    snapshots.sort();
+    if snapshots.is_empty() {
+        bail!("{}: no snapshot_NNNN.hdf5 files to draw", dir.display());
+    }
+    let frames_dir = req.out.clone().unwrap_or_else(|| dir.join("movie"));
+    std::fs::create_dir_all(&frames_dir)
+        .with_context(|| format!("cannot create {}", frames_dir.display()))?;
+    let pictures = snapshots
+        .iter()
+        .map(|s| draw(req, s).with_context(|| format!("{}", s.display())))
+        .collect::<Result<Vec<_>>>()?;
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for p in &pictures {
+        let (a, b) = value_range(&p.image, req.log)?;
+        lo = lo.min(a);
+        hi = hi.max(b);
+    }
+    let mut frames = Vec::with_capacity(pictures.len());
+    for (picture, snapshot) in pictures.iter().zip(&snapshots) {
+        let out = frames_dir.join(file_name(req, snapshot));
+        write(picture, (lo, hi), req.log, &out)?;
+        frames.push(out);
+    }
+    Ok(frames)
+}
+
+fn write(picture: &Picture, range: (f64, f64), log: bool, out: &Path) -> Result<()> {
+    png(
+        &picture.image,
+        &picture.title,
+        &picture.labels,
+        &picture.bar_label,
+        (range, log),
+        out,
+    )
+    .with_context(|| format!("cannot draw {}", out.display()))
 }
 
 /// Viridis (van der Walt & Smith 2015, matplotlib's default map) at nine evenly spaced stops.
@@ -160,16 +244,16 @@ fn value_range(img: &Image, log: bool) -> Result<(f64, f64)> {
     })
 }
 
+/// The image as a PNG with axes and a colour bar over `range` (of log10 values under `log`).
 fn png(
     img: &Image,
     title: &str,
     (xl, yl): &(String, String),
     bar_label: &str,
-    log: bool,
+    ((lo, hi), log): ((f64, f64), bool),
     out: &Path,
 ) -> Result<()> {
     let err = |e: &dyn std::fmt::Debug| anyhow!("plotting: {e:?}");
-    let (lo, hi) = value_range(img, log)?;
     crate::font::register()?;
     let (w, h) = (img.nx as u32 + 240, img.ny as u32 + 120);
     let root = BitMapBackend::new(out, (w, h)).into_drawing_area();

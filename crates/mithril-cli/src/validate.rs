@@ -76,7 +76,9 @@ pub fn run(tier: Tier, only: &[String], schemes: &[SchemeKind], out: &Path) -> R
                 }
                 eprintln!("  {} particles, {:.1} s", r.particles, r.wall_time);
                 let png = out.join(format!("{}.png", r.name));
-                plot(&r.figure, &png).with_context(|| format!("cannot draw {}", png.display()))?;
+                let figures: Vec<&Figure> = std::iter::once(&r.figure).chain(&r.panels).collect();
+                plot_panels(&figures, &png)
+                    .with_context(|| format!("cannot draw {}", png.display()))?;
                 if let Some(c) = &r.comparison {
                     print_comparison(c);
                     let png = out.join(format!("{}_schemes.png", r.name));
@@ -274,7 +276,31 @@ fn report(
 }
 
 /// Draws `fig` as a PNG: particle series as small dots, exact solutions as lines.
-fn plot(fig: &Figure, path: &Path) -> Result<()> {
+/// A figure as a 960 x 640 PNG (also `mithril plot --profile`).
+pub(crate) fn plot(fig: &Figure, path: &Path) -> Result<()> {
+    plot_panels(&[fig], path)
+}
+
+/// One figure as a 960 x 640 PNG, or several as a grid of panels (two columns) in one PNG.
+fn plot_panels(figs: &[&Figure], path: &Path) -> Result<()> {
+    let err = |e: &dyn std::fmt::Debug| anyhow!("plotting: {e:?}");
+    crate::font::register()?;
+    let cols = if figs.len() > 1 { 2 } else { 1 };
+    let rows = figs.len().div_ceil(cols);
+    let root = BitMapBackend::new(path, (960 * cols as u32, 640 * rows as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    for (area, fig) in root.split_evenly((rows, cols)).iter().zip(figs) {
+        draw_figure(fig, area)?;
+    }
+    root.present().map_err(|e| err(&e))?;
+    Ok(())
+}
+
+/// One figure's chart on a drawing area.
+fn draw_figure(
+    fig: &Figure,
+    root: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+) -> Result<()> {
     let err = |e: &dyn std::fmt::Debug| anyhow!("plotting: {e:?}");
     let (mut x0, mut x1, mut y0, mut y1) = (
         f64::INFINITY,
@@ -303,9 +329,7 @@ fn plot(fig: &Figure, path: &Path) -> Result<()> {
         (y0, y1) = (y0 - 1.0, y0 + 1.0);
     }
     let pad = 0.05 * (y1 - y0);
-    let root = BitMapBackend::new(path, (960, 640)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let mut chart = ChartBuilder::on(&root)
+    let mut chart = ChartBuilder::on(root)
         .caption(&fig.title, ("sans-serif", 22))
         .margin(16)
         .x_label_area_size(44)
@@ -364,6 +388,5 @@ fn plot(fig: &Figure, path: &Path) -> Result<()> {
         .border_style(BLACK)
         .draw()
         .map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))?;
     Ok(())
 }

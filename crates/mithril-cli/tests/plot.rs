@@ -126,3 +126,103 @@ fn bad_plot_requests_name_the_problem() {
     let e = err(&["--projection", "density", "--extent", "1,0,0,1"]);
     assert!(e.contains("--extent"), "{e}");
 }
+
+/// `--movie`: one frame per snapshot of an output folder, all with one colour range; a folder
+/// without `--movie` is refused with what to add.
+#[test]
+fn a_movie_has_one_frame_per_snapshot() {
+    let first = snapshot(
+        "plot-movie",
+        "examples/square_2d.toml",
+        &["ics.resolution=16"],
+    );
+    let dir = first.parent().unwrap().to_path_buf();
+    let dir_s = dir.to_str().unwrap();
+    // Three snapshots: t = 0, 0.02, 0.04.
+    let o = mithril(&[
+        "run",
+        root().join("examples/square_2d.toml").to_str().unwrap(),
+        "-q",
+        "--set",
+        "ics.resolution=16",
+        "--set",
+        "simulation.t_end=0.04",
+        "--set",
+        "output.snapshot_dt=0.02",
+        "--set",
+        "output.overwrite=true",
+        "--set",
+        &format!("output.dir=\"{dir_s}\""),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = mithril(&[
+        "plot", dir_s, "--movie", "--slice", "pressure", "--pixels", "200",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for k in 0..3 {
+        let frame = dir.join(format!("movie/snapshot_{k:04}_pressure_slice_z.png"));
+        assert_png(&frame, (440, 320));
+    }
+    assert!(
+        !dir.join("movie/snapshot_0003_pressure_slice_z.png")
+            .exists()
+    );
+    let o = mithril(&["plot", dir_s, "--projection", "density"]);
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("give --movie"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// `--profile`: the 3D Sedov blast (16^3, t = 0.1): the density profile peaks within 12% of
+/// the exact shock radius the overlaid Sedov curve peaks at (a coarse run: measured about 9%
+/// inside it, about one smoothing length), and the figure is written.
+#[test]
+fn a_sedov_profile_peaks_near_the_exact_shock() {
+    let out = std::env::temp_dir()
+        .join("mithril-tests")
+        .join("plot-profile");
+    let _ = std::fs::remove_dir_all(&out);
+    let dir = format!("output.dir=\"{}\"", out.display());
+    let o = mithril(&[
+        "run",
+        root().join("examples/sedov_3d.toml").to_str().unwrap(),
+        "-q",
+        "--set",
+        "ics.resolution=16",
+        "--set",
+        "output.snapshot_dt=0.1",
+        "--set",
+        &dir,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let snap = out.join("snapshot_0001.hdf5");
+    let o = mithril(&[
+        "plot",
+        snap.to_str().unwrap(),
+        "--profile",
+        "density",
+        "--bins",
+        "40",
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    let radius = |after: &str| -> f64 {
+        let tail = &stderr[stderr.find(after).unwrap_or_else(|| panic!("{stderr}"))..];
+        let r = tail.split("r = ").nth(1).unwrap();
+        r.split(|c: char| c == ';' || c.is_whitespace())
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let (measured, exact) = (radius("density peaks"), radius("Sedov-Taylor (exact)"));
+    eprintln!("density peak at r = {measured}, exact shock at {exact}");
+    assert!((exact - 0.459).abs() < 0.005, "{stderr}");
+    assert!((measured / exact - 1.0).abs() < 0.12, "{stderr}");
+    assert_png(&out.join("snapshot_0001_density_profile.png"), (960, 640));
+    let o = mithril(&["plot", snap.to_str().unwrap(), "--profile", "densty"]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("unknown field `densty`"));
+}

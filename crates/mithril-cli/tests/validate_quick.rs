@@ -103,11 +103,16 @@ fn validate_quick_passes_and_writes_report_and_figures() {
         let png = out.join(format!("{name}.png"));
         let bytes = std::fs::read(&png).unwrap_or_else(|_| panic!("{} missing", png.display()));
         let size = png_size(&bytes);
+        // The shock tubes draw rho, v, P and u as four 960 x 640 panels.
+        let tube = ["sod", "toro1", "toro2", "toro3"].contains(&name);
+        let expected = if tube { (1920, 1280) } else { (960, 640) };
         assert_eq!(
             size,
-            Some((960, 640)),
-            "{} is not a 960x640 PNG",
-            png.display()
+            Some(expected),
+            "{} is not a {}x{} PNG",
+            png.display(),
+            expected.0,
+            expected.1
         );
         // A drawn figure (axes, text, points) compresses to well above a blank canvas.
         assert!(

@@ -168,6 +168,7 @@ fn sedov<const D: usize>(
         ],
     };
     Ok(Outcome {
+        panels: Vec::new(),
         particles: p.len(),
         checks: vec![Check::at_most(
             "abs(r_peak/r_shock - 1)",
@@ -335,6 +336,7 @@ pub(super) fn noh_3d(tier: Tier, dir: &Path) -> Result<Outcome> {
     let figure = noh_figure(&sim, &noh, fine);
     let src = "convergence (no CI test; see validation::blast::noh_3d)";
     Ok(Outcome {
+        panels: Vec::new(),
         particles: f.particles,
         checks: vec![
             Check::reported(
@@ -398,6 +400,7 @@ fn noh<const D: usize>(
     let rho_exact = noh.post_shock_density();
     let figure = noh_figure(&sim, &noh, n);
     Ok(Outcome {
+        panels: Vec::new(),
         particles: sim.parts().len(),
         checks: vec![
             Check::at_most(

@@ -118,6 +118,7 @@ pub(super) fn free_fall(tier: Tier, dir: &Path) -> Result<Outcome> {
         ],
     };
     Ok(Outcome {
+        panels: Vec::new(),
         particles: sim.parts().len(),
         checks: vec![
             Check::at_most("max abs(r_half/r_ff - 1)", worst, 0.02, src),
@@ -234,6 +235,7 @@ pub(super) fn polytrope(tier: Tier, dir: &Path) -> Result<Outcome> {
         ],
     };
     Ok(Outcome {
+        panels: Vec::new(),
         particles: p.len(),
         checks: vec![
             Check::at_most("abs(rho_c,relaxed/model - 1)", offset.abs(), 0.05, src),
@@ -312,6 +314,7 @@ pub(super) fn jeans(_tier: Tier, dir: &Path) -> Result<Outcome> {
         / ts.iter().map(|t| (t - mt).powi(2)).sum::<f64>();
     let src = "tests/self_gravity.rs (Jeans 16^3)";
     Ok(Outcome {
+        panels: Vec::new(),
         particles: sim.parts().len(),
         checks: vec![
             Check::reported("growth rate Gamma (fit)", slope, src),
@@ -468,6 +471,7 @@ pub(super) fn evrard(tier: Tier, dir: &Path) -> Result<Outcome> {
     }
     series.push(reference_curve(&table));
     Ok(Outcome {
+        panels: Vec::new(),
         particles,
         checks,
         figure: Figure {

@@ -146,6 +146,9 @@ pub struct ProblemResult {
     /// Wall time in seconds of all the problem's runs.
     pub wall_time: f64,
     pub figure: Figure,
+    /// Further panels drawn beside `figure` in one picture (the shock tubes' v, P and u);
+    /// empty for a one-panel figure.
+    pub panels: Vec<Figure>,
     /// Why the problem was not run at this tier (then there are no checks and no figure).
     pub skipped: Option<String>,
     /// The side-by-side runs with each scheme, for the problems that have them.
@@ -177,6 +180,8 @@ struct Outcome {
     particles: usize,
     checks: Vec<Check>,
     figure: Figure,
+    /// Further panels beside `figure` (`ProblemResult::panels`).
+    panels: Vec<Figure>,
 }
 
 impl Problem {
@@ -201,6 +206,7 @@ impl Problem {
                     y_label: String::new(),
                     series: Vec::new(),
                 },
+                panels: Vec::new(),
                 skipped: Some(reason.to_string()),
                 comparison: None,
             });
@@ -221,6 +227,7 @@ impl Problem {
             checks: out.checks,
             wall_time,
             figure: out.figure,
+            panels: out.panels,
             skipped: None,
             comparison,
         })

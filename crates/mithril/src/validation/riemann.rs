@@ -71,28 +71,47 @@ fn l1(sim: &Sim<1>, exact: &RiemannProblem, xmin: f64, xmax: f64) -> [f64; 3] {
     sum.map(|s| s / n as f64)
 }
 
-/// Density of the particles against the exact profile over [a, b].
-fn density_figure(title: &str, sim: &Sim<1>, exact: &RiemannProblem, a: f64, b: f64) -> Figure {
+/// The particles' density, velocity, pressure and specific internal energy against the exact
+/// profiles over [a, b] (u = P / ((gamma - 1) rho)): the density panel and the three others.
+fn tube_figures(
+    title: &str,
+    sim: &Sim<1>,
+    exact: &RiemannProblem,
+    a: f64,
+    b: f64,
+) -> (Figure, Vec<Figure>) {
     let p = sim.parts();
     let t = sim.time();
-    let inside = |i: &usize| (a..=b).contains(&p.pos[*i][0]);
-    let n = (0..p.len()).filter(inside).count();
-    Figure {
-        title: format!("{title}, t = {t:.3}"),
-        x_label: "x".into(),
-        y_label: "density".into(),
-        series: vec![
-            points(
-                "SPH",
-                (0..p.len()).filter(inside).map(|i| (p.pos[i][0], p.rho[i])),
-                n,
-                4000,
-            ),
-            curve("exact (Toro 2009)", a, b, 2000, |x| {
-                exact.solution_at(x, 0.0, t).density
-            }),
-        ],
-    }
+    let inside: Vec<usize> = (0..p.len())
+        .filter(|&i| (a..=b).contains(&p.pos[i][0]))
+        .collect();
+    let gm1 = exact.gamma() - 1.0;
+    let panel =
+        |label: &str, of_particle: &dyn Fn(usize) -> f64, of_exact: &dyn Fn(f64) -> f64| Figure {
+            title: format!("{title}, t = {t:.3}: {label}"),
+            x_label: "x".into(),
+            y_label: label.into(),
+            series: vec![
+                points(
+                    "SPH",
+                    inside.iter().map(|&i| (p.pos[i][0], of_particle(i))),
+                    inside.len(),
+                    4000,
+                ),
+                curve("exact (Toro 2009)", a, b, 2000, of_exact),
+            ],
+        };
+    let e = |x: f64| exact.solution_at(x, 0.0, t);
+    let density = panel("density", &|i| p.rho[i], &|x| e(x).density);
+    let others = vec![
+        panel("velocity", &|i| p.vel[i][0], &|x| e(x).velocity),
+        panel("pressure", &|i| p.pressure[i], &|x| e(x).pressure),
+        panel("internal energy", &|i| p.u[i], &|x| {
+            let s = e(x);
+            s.pressure / (gm1 * s.density)
+        }),
+    ];
+    (density, others)
 }
 
 /// The pressure blip at Sod's contact: max abs(P - P*) / P* over the particles within 0.05 of
@@ -127,8 +146,16 @@ pub(super) fn sod(tier: Tier, dir: &Path) -> Result<Outcome> {
     let (blip, blip_c) = (contact_blip(&sim, &ex), contact_blip(&cond, &ex));
     let src = "tests/shock_tubes.rs (Sod 400/50)";
     let src_c = "issue 6; tests/shock_tubes.rs (Sod conductivity)";
+    let (figure, panels) = tube_figures(
+        &format!("Sod, {n_left} | {} particles", n_left / 8),
+        &sim,
+        &ex,
+        -0.5,
+        0.5,
+    );
     Ok(Outcome {
         particles: sim.parts().len(),
+        panels,
         checks: vec![
             Check::at_most("L1(rho), -0.4<x<0.4", rho, 5e-3, src),
             Check::at_most("L1(v), -0.4<x<0.4", v, 1e-2, src),
@@ -143,13 +170,7 @@ pub(super) fn sod(tier: Tier, dir: &Path) -> Result<Outcome> {
             Check::at_most("price2008: L1(rho)", rho_c, 5e-3, src_c),
             Check::at_most("price2008: L1(v)", v_c, 1e-2, src_c),
         ],
-        figure: density_figure(
-            &format!("Sod, {n_left} | {} particles", n_left / 8),
-            &sim,
-            &ex,
-            -0.5,
-            0.5,
-        ),
+        figure,
     })
 }
 
@@ -190,10 +211,12 @@ fn toro(
             )
         })
         .collect();
+    let (figure, panels) = tube_figures(title, &sim, &ex, -0.6, 0.6);
     Ok(Outcome {
         particles: sim.parts().len(),
         checks,
-        figure: density_figure(title, &sim, &ex, -0.6, 0.6),
+        figure,
+        panels,
     })
 }
 

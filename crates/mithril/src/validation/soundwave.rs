@@ -72,6 +72,7 @@ pub(super) fn soundwave(_tier: Tier, dir: &Path) -> Result<Outcome> {
         ],
     };
     Ok(Outcome {
+        panels: Vec::new(),
         particles: p.len(),
         checks: vec![
             Check::at_most("L1(v)/(cA) at 64", e64, 2e-2, src),

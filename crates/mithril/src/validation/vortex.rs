@@ -135,6 +135,7 @@ pub(super) fn gresho(tier: Tier, dir: &Path) -> Result<Outcome> {
         ],
     };
     Ok(Outcome {
+        panels: Vec::new(),
         particles: p.len(),
         checks: vec![
             Check::at_most("L1(v_phi), r<0.5", l1, 0.12, src),
@@ -273,6 +274,7 @@ pub(super) fn square(tier: Tier, dir: &Path) -> Result<Outcome> {
         ],
     };
     Ok(Outcome {
+        panels: Vec::new(),
         particles: p.len(),
         checks: vec![
             Check::at_most(
