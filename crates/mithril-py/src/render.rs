@@ -50,6 +50,25 @@ fn result<'py>(py: Python<'py>, d: &Drawn) -> PyResult<Bound<'py, PyDict>> {
     Ok(out)
 }
 
+/// The particles' image in `D` dimensions, drawn without the GIL.
+fn draw_arrays<const D: usize>(
+    py: Python<'_>,
+    pos: &PyReadonlyArray2<'_, f64>,
+    (mass, rho, h): (&[f64], &[f64], &[f64]),
+    values: Option<&[f64]>,
+    frame: &Frame,
+    req: &snapshot::Request,
+) -> PyResult<Result<Drawn, DrawError>> {
+    let pos = read_vectors::<D>(pos, "pos", mass.len())?;
+    let src = Sources {
+        pos: &pos,
+        mass,
+        rho,
+        h,
+    };
+    Ok(py.detach(|| draw(&src, values, frame, req)))
+}
+
 fn request(
     mode_name: &str,
     axis: usize,
@@ -149,26 +168,8 @@ pub fn render_particles<'py>(
     let h = read_scalars(&h, "h", n)?;
     let values = values.map(|v| read_scalars(&v, "values", n)).transpose()?;
     let drawn = match pos.shape()[1] {
-        2 => {
-            let pos = read_vectors::<2>(&pos, "pos", n)?;
-            let src = Sources {
-                pos: &pos,
-                mass: &mass,
-                rho: &rho,
-                h: &h,
-            };
-            py.detach(|| draw(&src, values.as_deref(), &frame, &req))
-        }
-        3 => {
-            let pos = read_vectors::<3>(&pos, "pos", n)?;
-            let src = Sources {
-                pos: &pos,
-                mass: &mass,
-                rho: &rho,
-                h: &h,
-            };
-            py.detach(|| draw(&src, values.as_deref(), &frame, &req))
-        }
+        2 => draw_arrays::<2>(py, &pos, (&mass, &rho, &h), values.as_deref(), &frame, &req)?,
+        3 => draw_arrays::<3>(py, &pos, (&mass, &rho, &h), values.as_deref(), &frame, &req)?,
         d => {
             return Err(PyValueError::new_err(format!(
                 "pos: images need 2D or 3D positions, got shape (N, {d})"
