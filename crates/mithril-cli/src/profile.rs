@@ -1,12 +1,14 @@
 //! `mithril plot SNAPSHOT --profile FIELD`: the mass-weighted radial profile of a gas field about
 //! a centre, drawn as points, with the exact solution of the run's problem where there is one:
-//! Sedov-Taylor (`ics.kind = "sedov"`, `analysis::sedov`) at the snapshot's time, and the 1D
+//! Sedov-Taylor (`ics.kind = "sedov"`, `analysis::sedov`) at the snapshot's time, the n = 1
+//! polytrope's equilibrium (`ics.kind = "polytrope"`, G = 1, `ics::polytrope`), and the 1D
 //! Evrard (1988) reference at t = 0.8 (`analysis::evrard`).
 
 use std::path::PathBuf;
 
 use anyhow::{Result, bail};
 use mithril::analysis::{evrard, sedov::Sedov};
+use mithril::ics::polytrope;
 use mithril::io::snapshot::{SnapshotError, SnapshotMeta, read_snapshot};
 use mithril::math::Vector;
 use mithril::particles::Particles;
@@ -204,6 +206,22 @@ fn exact_curve(meta: &SnapshotMeta, d: usize, field: &str, r_max: f64) -> Result
                 label: "Sedov-Taylor (exact)".into(),
                 x: radii.clone(),
                 y: radii.iter().map(|&r| y(r).unwrap_or(f64::NAN)).collect(),
+                points: false,
+            }))
+        }
+        "polytrope" if get("gravity", "constant").unwrap_or(1.0) == 1.0 => {
+            let (Some(m), Some(radius)) = (get("ics", "mass"), get("ics", "radius")) else {
+                return Ok(None);
+            };
+            let y: fn(f64, f64, f64) -> f64 = match field {
+                "density" => polytrope::density,
+                "pressure" => polytrope::pressure,
+                _ => return Ok(None),
+            };
+            Ok(Some(Series {
+                label: "n = 1 polytrope (exact)".into(),
+                x: radii.clone(),
+                y: radii.iter().map(|&r| y(m, radius, r)).collect(),
                 points: false,
             }))
         }

@@ -226,3 +226,38 @@ fn a_sedov_profile_peaks_near_the_exact_shock() {
     let o = mithril(&["plot", snap.to_str().unwrap(), "--profile", "densty"]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("unknown field `densty`"));
 }
+
+/// `--profile` of the n = 1 polytrope at t = 0 (4000 particles): the exact equilibrium is
+/// overlaid and peaks at the centre at rho_c = pi / 4, and the particles' central shell lies
+/// within 10% of it (the lattice star is built to that profile; measured 0.774 against 0.785).
+#[test]
+fn a_polytrope_profile_overlays_the_equilibrium() {
+    let snap = snapshot(
+        "plot-polytrope",
+        "examples/polytrope.toml",
+        &["ics.particles=4000", "relaxation.duration=0"],
+    );
+    let o = mithril(&[
+        "plot",
+        snap.to_str().unwrap(),
+        "--profile",
+        "density",
+        "--bins",
+        "20",
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    // "density peaks at V, r = ...; n = 1 polytrope (exact): V at r = ..."
+    let value = |after: &str, word: usize| -> f64 {
+        let tail = &stderr[stderr.find(after).unwrap_or_else(|| panic!("{stderr}"))..];
+        let v = tail.split_whitespace().nth(word).unwrap();
+        v.trim_end_matches(',').parse().unwrap()
+    };
+    let (measured, exact) = (value("density peaks", 3), value("polytrope (exact):", 2));
+    eprintln!("central density {measured}, exact {exact}");
+    assert!(
+        (exact / (std::f64::consts::PI / 4.0) - 1.0).abs() < 1e-3,
+        "{stderr}"
+    );
+    assert!((measured / exact - 1.0).abs() < 0.10, "{stderr}");
+}
