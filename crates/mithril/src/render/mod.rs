@@ -554,8 +554,8 @@ mod tests {
     /// Speed: 1e6 particles (a 100^3 lattice, h = 1.2 spacings, so each kernel covers about
     /// 1500 pixels) projected onto 1000^2 pixels on one thread, against issue 17's 2 s. NOT MET
     /// yet: best of 3 measured 4.4-4.8 s in several runs (about 3 ns per pixel update; 2.3x
-    /// faster than the float-to-index cast it replaced, 10.8-10.9 s side by side); the mass in the image
-    /// is right to 1.6e-7. Long tier (it builds its own one-thread pool and times it).
+    /// faster than the float-to-index cast it replaced, 10.8-10.9 s side by side); the mass in
+    /// the image is right to 1.6e-7. Long tier (it builds its own one-thread pool and times it).
     #[test]
     #[ignore = "timing, and not met yet: 4.4-4.8 s measured against the 2 s target"]
     fn a_million_particles_project_in_under_two_seconds() {
