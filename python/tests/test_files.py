@@ -93,17 +93,17 @@ def test_images_of_a_snapshot_path_a_snapshot_and_a_simulation_agree(root, tmp_p
 
 
 def test_load_and_to_yt_agree_on_box_and_units(root, tmp_path):
-    """A 3D snapshot with code units: load() gives the units group and the box, and to_yt()
-    gives yt the same box and length unit with no extra arguments."""
+    """A 3D snapshot in the star-formation code units: load() gives the units group and the
+    box, and to_yt() gives yt the same box in cm with no extra arguments."""
     mithril.Simulation(
         root / "examples" / "sedov_3d.toml",
-        set=[f'output.dir="{tmp_path}"', "simulation.t_end=0.0", "ics.resolution=12"],
+        set=[f'output.dir="{tmp_path}"', "simulation.t_end=0.0", "ics.resolution=12", 'units.system="star_formation"'],
     ).run()
     snap = mithril.load(tmp_path / "snapshot_0000.hdf5")
     ds = mithril.to_yt(snap.path)
     assert np.allclose(ds.domain_left_edge.to("cm").v, snap.box_min * snap.units["UnitLength_in_cm"])
     assert np.allclose(ds.domain_right_edge.to("cm").v, snap.box_max * snap.units["UnitLength_in_cm"])
-    assert len(snap.gas) > 0
+    assert snap.units["UnitLength_in_cm"] != 1.0, "the example runs in code units other than cgs"
 
 
 def test_radial_profile_of_a_uniform_cube():
