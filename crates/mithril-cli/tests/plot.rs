@@ -176,6 +176,38 @@ fn a_movie_has_one_frame_per_snapshot() {
     );
 }
 
+/// Runs `plot SNAPSHOT --profile density --bins BINS` and reads the line it prints,
+/// "density peaks at V, r = R; LABEL: V at r = R": (value, radius) of the profile's peak and of
+/// the exact curve's.
+fn density_profile_peaks(snap: &Path, bins: &str) -> ((f64, f64), (f64, f64)) {
+    let args = [
+        "plot",
+        snap.to_str().unwrap(),
+        "--profile",
+        "density",
+        "--bins",
+        bins,
+    ];
+    let o = mithril(&args);
+    let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(o.status.success(), "{stderr}");
+    let line = stderr
+        .lines()
+        .find(|l| l.contains("peaks at"))
+        .unwrap_or_else(|| panic!("{stderr}"));
+    let (ours, exact) = line
+        .split_once(';')
+        .unwrap_or_else(|| panic!("no exact curve: {line}"));
+    let last_two = |part: &str| {
+        let v: Vec<f64> = part
+            .split([' ', ','])
+            .filter_map(|w| w.parse().ok())
+            .collect();
+        (v[v.len() - 2], v[v.len() - 1])
+    };
+    (last_two(ours), last_two(exact))
+}
+
 /// `--profile`: the 3D Sedov blast (16^3, t = 0.1): the density profile peaks within 12% of
 /// the exact shock radius the overlaid Sedov curve peaks at (a coarse run: measured about 9%
 /// inside it, about one smoothing length), and the figure is written.
@@ -199,29 +231,13 @@ fn a_sedov_profile_peaks_near_the_exact_shock() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let snap = out.join("snapshot_0001.hdf5");
-    let o = mithril(&[
-        "plot",
-        snap.to_str().unwrap(),
-        "--profile",
-        "density",
-        "--bins",
-        "40",
-    ]);
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "{stderr}");
-    let radius = |after: &str| -> f64 {
-        let tail = &stderr[stderr.find(after).unwrap_or_else(|| panic!("{stderr}"))..];
-        let r = tail.split("r = ").nth(1).unwrap();
-        r.split(|c: char| c == ';' || c.is_whitespace())
-            .next()
-            .unwrap()
-            .parse()
-            .unwrap()
-    };
-    let (measured, exact) = (radius("density peaks"), radius("Sedov-Taylor (exact)"));
+    let ((_, measured), (_, exact)) = density_profile_peaks(&snap, "40");
     eprintln!("density peak at r = {measured}, exact shock at {exact}");
-    assert!((exact - 0.459).abs() < 0.005, "{stderr}");
-    assert!((measured / exact - 1.0).abs() < 0.12, "{stderr}");
+    assert!((exact - 0.459).abs() < 0.005, "exact shock at {exact}");
+    assert!(
+        (measured / exact - 1.0).abs() < 0.12,
+        "{measured} vs {exact}"
+    );
     assert_png(&out.join("snapshot_0001_density_profile.png"), (960, 640));
     let o = mithril(&["plot", snap.to_str().unwrap(), "--profile", "densty"]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("unknown field `densty`"));
@@ -237,27 +253,14 @@ fn a_polytrope_profile_overlays_the_equilibrium() {
         "examples/polytrope.toml",
         &["ics.particles=4000", "relaxation.duration=0"],
     );
-    let o = mithril(&[
-        "plot",
-        snap.to_str().unwrap(),
-        "--profile",
-        "density",
-        "--bins",
-        "20",
-    ]);
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "{stderr}");
-    // "density peaks at V, r = ...; n = 1 polytrope (exact): V at r = ..."
-    let value = |after: &str, word: usize| -> f64 {
-        let tail = &stderr[stderr.find(after).unwrap_or_else(|| panic!("{stderr}"))..];
-        let v = tail.split_whitespace().nth(word).unwrap();
-        v.trim_end_matches(',').parse().unwrap()
-    };
-    let (measured, exact) = (value("density peaks", 3), value("polytrope (exact):", 2));
+    let ((measured, _), (exact, _)) = density_profile_peaks(&snap, "20");
     eprintln!("central density {measured}, exact {exact}");
     assert!(
         (exact / (std::f64::consts::PI / 4.0) - 1.0).abs() < 1e-3,
-        "{stderr}"
+        "{exact}"
     );
-    assert!((measured / exact - 1.0).abs() < 0.10, "{stderr}");
+    assert!(
+        (measured / exact - 1.0).abs() < 0.10,
+        "{measured} vs {exact}"
+    );
 }
