@@ -429,9 +429,28 @@ mod tests {
     use super::*;
     use crate::kernel::{M4, WendlandC4};
 
+    /// Particles' positions, masses, densities and smoothing lengths, owned.
+    struct Owned<const D: usize> {
+        pos: Vec<Vector<D>>,
+        mass: Vec<f64>,
+        rho: Vec<f64>,
+        h: Vec<f64>,
+    }
+
+    impl<const D: usize> Owned<D> {
+        fn sources(&self) -> Sources<'_, D> {
+            Sources {
+                pos: &self.pos,
+                mass: &self.mass,
+                rho: &self.rho,
+                h: &self.h,
+            }
+        }
+    }
+
     /// A periodic-looking cubic lattice of `n`^3 unit-density particles in [0, 1)^3 with
     /// h = eta / n.
-    fn lattice(n: usize, eta: f64) -> (Vec<Vector<3>>, Vec<f64>, Vec<f64>, Vec<f64>) {
+    fn lattice(n: usize, eta: f64) -> Owned<3> {
         let dx = 1.0 / n as f64;
         let mut pos = Vec::new();
         for i in 0..n {
@@ -447,7 +466,12 @@ mod tests {
         }
         let m = dx * dx * dx;
         let len = pos.len();
-        (pos, vec![m; len], vec![1.0; len], vec![eta * dx; len])
+        Owned {
+            pos,
+            mass: vec![m; len],
+            rho: vec![1.0; len],
+            h: vec![eta * dx; len],
+        }
     }
 
     /// The column density of a uniform rho = 1 cube of side 1, viewed along each axis away
@@ -455,13 +479,8 @@ mod tests {
     /// at 24^3 on 40 x 50 pixels), and the image holds the cube's mass.
     #[test]
     fn uniform_cube_projects_to_rho_times_length() {
-        let (pos, mass, rho, h) = lattice(24, 1.2);
-        let src = Sources {
-            pos: &pos,
-            mass: &mass,
-            rho: &rho,
-            h: &h,
-        };
+        let cube = lattice(24, 1.2);
+        let src = cube.sources();
         for axis in 0..3 {
             let view = View {
                 axis,
@@ -489,14 +508,9 @@ mod tests {
     /// 2.4e-3).
     #[test]
     fn linear_field_and_slice_are_reproduced() {
-        let (pos, mass, rho, h) = lattice(20, 1.3);
-        let a: Vec<f64> = pos.iter().map(|p| p[0]).collect();
-        let src = Sources {
-            pos: &pos,
-            mass: &mass,
-            rho: &rho,
-            h: &h,
-        };
+        let cube = lattice(20, 1.3);
+        let a: Vec<f64> = cube.pos.iter().map(|p| p[0]).collect();
+        let src = cube.sources();
         let view = View {
             axis: 2,
             extent: [0.3, 0.7, 0.3, 0.7],
@@ -531,14 +545,13 @@ mod tests {
     /// Particles much smaller than a pixel still deposit their mass.
     #[test]
     fn sub_pixel_particles_keep_their_mass() {
-        let pos = vec![Vector([0.501, 0.502, 0.3]), Vector([0.2, 0.7, 0.9])];
-        let (mass, rho, h) = (vec![2.0, 3.0], vec![1.0, 1.0], vec![1e-5, 1e-5]);
-        let src = Sources {
-            pos: &pos,
-            mass: &mass,
-            rho: &rho,
-            h: &h,
+        let two = Owned {
+            pos: vec![Vector([0.501, 0.502, 0.3]), Vector([0.2, 0.7, 0.9])],
+            mass: vec![2.0, 3.0],
+            rho: vec![1.0, 1.0],
+            h: vec![1e-5, 1e-5],
         };
+        let src = two.sources();
         let view = View {
             axis: 2,
             extent: [0.0, 1.0, 0.0, 1.0],
@@ -559,13 +572,8 @@ mod tests {
     #[test]
     #[ignore = "timing, and not met yet: 4.4-4.8 s measured against the 2 s target"]
     fn a_million_particles_project_in_under_two_seconds() {
-        let (pos, mass, rho, h) = lattice(100, 1.2);
-        let src = Sources {
-            pos: &pos,
-            mass: &mass,
-            rho: &rho,
-            h: &h,
-        };
+        let cube = lattice(100, 1.2);
+        let src = cube.sources();
         let view = View {
             axis: 2,
             extent: [-0.05, 1.05, -0.05, 1.05],
