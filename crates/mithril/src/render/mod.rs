@@ -43,6 +43,17 @@ pub struct View {
     pub at: f64,
 }
 
+impl View {
+    /// Pixel spacing (da, db).
+    pub fn spacing(&self) -> (f64, f64) {
+        let e = self.extent;
+        (
+            (e[1] - e[0]) / self.nx as f64,
+            (e[3] - e[2]) / self.ny as f64,
+        )
+    }
+}
+
 /// The image's horizontal and vertical coordinate axes for a line-of-sight `axis`:
 /// x -> (y, z), y -> (x, z), z -> (x, y).
 pub fn plane_axes(axis: usize) -> (usize, usize) {
@@ -161,10 +172,7 @@ fn check<const D: usize>(
 #[inline(always)]
 fn footprint(view: &View, a: f64, b: f64, reach: f64) -> (i64, i64, i64, i64) {
     let e = view.extent;
-    let (da, db) = (
-        (e[1] - e[0]) / view.nx as f64,
-        (e[3] - e[2]) / view.ny as f64,
-    );
+    let (da, db) = view.spacing();
     (
         ((a - reach - e[0]) / da - 0.5).ceil() as i64,
         ((a + reach - e[0]) / da - 0.5).floor() as i64 + 1,
@@ -177,7 +185,7 @@ fn footprint(view: &View, a: f64, b: f64, reach: f64) -> (i64, i64, i64, i64) {
 #[inline(always)]
 fn footprint_row(view: &View, a: f64, half: f64) -> (i64, i64) {
     let e = view.extent;
-    let da = (e[1] - e[0]) / view.nx as f64;
+    let (da, _) = view.spacing();
     (
         ((a - half - e[0]) / da - 0.5).ceil() as i64,
         ((a + half - e[0]) / da - 0.5).floor() as i64 + 1,
@@ -271,10 +279,7 @@ pub fn projection<K: Kernel, const D: usize>(
     };
     let (ia, ib) = plane_axes(view.axis);
     let e = view.extent;
-    let (da, db) = (
-        (e[1] - e[0]) / view.nx as f64,
-        (e[3] - e[2]) / view.ny as f64,
-    );
+    let (da, db) = view.spacing();
     let (w, wa) = accumulate(src.pos.len(), view, |j, w, wa, x2c| {
         let (a, b) = (src.pos[j][ia], src.pos[j][ib]);
         let h = src.h[j];
@@ -371,10 +376,7 @@ pub fn slice<K: Kernel, const D: usize>(
     }
     let (ia, ib) = plane_axes(view.axis);
     let e = view.extent;
-    let (da, db) = (
-        (e[1] - e[0]) / view.nx as f64,
-        (e[3] - e[2]) / view.ny as f64,
-    );
+    let (da, db) = view.spacing();
     let (w, wa) = accumulate(src.pos.len(), view, |j, w, wa, _| {
         let h = src.h[j];
         let reach = K::SUPPORT * h;
