@@ -20,6 +20,7 @@
 //! of particles, each into its own buffer, summed at the end.
 
 pub mod projected_kernel;
+mod row;
 pub mod snapshot;
 
 use rayon::prelude::*;
@@ -181,17 +182,6 @@ fn footprint(view: &View, a: f64, b: f64, reach: f64) -> (i64, i64, i64, i64) {
     )
 }
 
-/// The pixel columns [i0, i1) whose centres lie within `half` of a.
-#[inline(always)]
-fn footprint_row(view: &View, a: f64, half: f64) -> (i64, i64) {
-    let e = view.extent;
-    let (da, _) = view.spacing();
-    (
-        ((a - half - e[0]) / da - 0.5).ceil() as i64,
-        ((a + half - e[0]) / da - 0.5).floor() as i64 + 1,
-    )
-}
-
 /// A footprint's index range clipped to 0..n.
 #[inline(always)]
 fn clip(lo: i64, hi: i64, n: usize) -> std::ops::Range<usize> {
@@ -237,33 +227,6 @@ fn accumulate(
     (w, wa)
 }
 
-/// One image row of one particle's kernel: pixel k of `cells` receives scale G(q) with the
-/// table coordinate q^2 per_q2 = x2c[k] + y2c (the column's and the row's squared distances
-/// from the particle, pre-scaled). The renderer's innermost loop: one addition and one
-/// branch-free table lookup per pixel.
-#[inline(always)]
-fn deposit_row(table: &ProjectedKernel, cells: &mut [f64], x2c: &[f64], y2c: f64, scale: f64) {
-    for (cell, &x) in cells.iter_mut().zip(x2c) {
-        *cell += scale * table.f_of_index(x + y2c);
-    }
-}
-
-/// As `deposit_row`, and `value` times the weight into `field`.
-#[inline(always)]
-fn deposit_row_weighted(
-    table: &ProjectedKernel,
-    (cells, field): (&mut [f64], &mut [f64]),
-    x2c: &[f64],
-    y2c: f64,
-    (scale, value): (f64, f64),
-) {
-    for ((cell, f), &x) in cells.iter_mut().zip(field.iter_mut()).zip(x2c) {
-        let w = scale * table.f_of_index(x + y2c);
-        *cell += w;
-        *f += w * value;
-    }
-}
-
 /// The projection of `values` (or of the density alone) along `view.axis` with kernel `K`
 /// (module doc).
 pub fn projection<K: Kernel, const D: usize>(
@@ -291,7 +254,7 @@ pub fn projection<K: Kernel, const D: usize>(
         let c = table.per_q2() / (h * h);
         let row_y2c = |pj: i64| {
             let y = e[2] + (pj as f64 + 0.5) * db - b;
-            (y, y * y * c)
+            y * y * c
         };
         // A kernel that spans several pixels is sampled well enough that its pixel sum is its
         // integral (F is normalised; m F / h^2); a smaller one is normalised over every pixel
@@ -315,30 +278,23 @@ pub fn projection<K: Kernel, const D: usize>(
         } else {
             (j0..j1)
                 .map(|pj| {
-                    let y2c = row_y2c(pj).1;
+                    let y2c = row_y2c(pj);
                     x2c.iter().map(|&x| table.f_of_index(x + y2c)).sum::<f64>()
                 })
                 .sum()
         };
         if total > 0.0 {
             let scale = m / (total * da * db);
+            // Whole rows of the footprint's square: the pixels beyond the support circle read
+            // the table's zero end, which costs less than finding each row's chord.
+            let cols = clip(c0, c1, view.nx);
+            let xs = &x2c[(cols.start as i64 - c0) as usize..(cols.end as i64 - c0) as usize];
             for pj in clip(j0, j1, view.ny) {
-                let (y, y2c) = row_y2c(pj as i64);
-                if y.abs() >= reach {
-                    continue;
-                }
-                // Only the chord of the support circle on this row.
-                let half = (reach * reach - y * y).sqrt();
-                let (r0, r1) = footprint_row(view, a, half);
-                let ci = clip(r0.max(c0), r1.min(c1), view.nx);
-                if ci.is_empty() {
-                    continue;
-                }
-                let xs = &x2c[(ci.start as i64 - c0) as usize..(ci.end as i64 - c0) as usize];
-                let span = pj * view.nx + ci.start..pj * view.nx + ci.end;
+                let y2c = row_y2c(pj as i64);
+                let span = pj * view.nx + cols.start..pj * view.nx + cols.end;
                 match values {
-                    None => deposit_row(&table, &mut w[span], xs, y2c, scale),
-                    Some(_) => deposit_row_weighted(
+                    None => row::add(&table, &mut w[span], xs, y2c, scale),
+                    Some(_) => row::add_weighted(
                         &table,
                         (&mut w[span.clone()], &mut wa[span]),
                         xs,
@@ -566,13 +522,15 @@ mod tests {
         assert!((img.at(5, 5) * 0.01 - 2.0).abs() < 1e-12);
     }
 
-    /// Speed: 1e6 particles (a 100^3 lattice, h = 1.2 spacings, so each kernel covers about
-    /// 1500 pixels) projected onto 1000^2 pixels on one thread, against issue 17's 2 s. NOT MET
-    /// yet: best of 3 measured 4.4-4.8 s in several runs (about 3 ns per pixel update; 2.3x
-    /// faster than the float-to-index cast it replaced, 10.8-10.9 s side by side); the mass in
-    /// the image is right to 1.6e-7. Long tier (it builds its own one-thread pool and times it).
+    /// Speed: 1e6 particles (a 100^3 lattice, h = 1.2 spacings, so each kernel's square
+    /// footprint covers about 1900 pixels, 1500 inside its support) projected onto 1000^2
+    /// pixels on one thread, against issue 17's 2 s. NOT MET: best of 3 measured 2.96-3.5 s,
+    /// against 4.07-4.95 s for the scalar table lookup in the same runs (the AVX2 rows of
+    /// `render::row`, one 64-bit gather per four pixels). The gathers are the floor: one
+    /// four-element gather costs about 4 ns on this machine, 1.9 s for 1.9e9 pixels. The mass in
+    /// the image is right to 1.7e-7. Long tier (it builds its own one-thread pool and times it).
     #[test]
-    #[ignore = "timing, and not met yet: 4.4-4.8 s measured against the 2 s target"]
+    #[ignore = "timing, and not met yet: 3.0-3.5 s measured against the 2 s target"]
     fn a_million_particles_project_in_under_two_seconds() {
         let cube = lattice(100, 1.2);
         let src = cube.sources();

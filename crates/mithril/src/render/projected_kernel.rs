@@ -8,10 +8,12 @@
 use crate::kernel::Kernel;
 
 /// A radial image kernel G(q) (the projected kernel F of 3D runs, or the 2D kernel itself)
-/// tabulated on a uniform grid in q^2 over [0, SUPPORT^2] and linearly interpolated. Each entry
-/// holds the value and the step to the next one, so that one lookup reads one 16-byte pair.
+/// tabulated on a uniform grid in q^2 over [0, SUPPORT^2] and linearly interpolated in f64.
+/// Each entry holds the value and the step to the next one, computed in f64 and stored as f32
+/// (relative rounding 6e-8, below the interpolation error): one lookup reads one 8-byte pair,
+/// so that four pixels' pairs come in one 64-bit gather (`render::row`).
 pub struct ProjectedKernel {
-    table: Box<[[f64; 2]; ENTRIES + 1]>,
+    table: Box<[[f32; 2]; ENTRIES + 1]>,
     /// Table entries per unit of q^2.
     per_q2: f64,
 }
@@ -53,7 +55,7 @@ impl ProjectedKernel {
         let mut table = Box::new([[0.0; 2]; ENTRIES + 1]);
         for (k, entry) in table.iter_mut().enumerate() {
             let (a, b) = (value(k), value(k + 1));
-            *entry = [a, b - a];
+            *entry = [a as f32, (b - a) as f32];
         }
         Self {
             table,
@@ -73,21 +75,34 @@ impl ProjectedKernel {
         self.f_of_index(q2 * self.per_q2)
     }
 
-    /// G at the table coordinate x = q^2 per_q2 >= 0, linear between entries. The entry index
-    /// comes from the low mantissa bits of (x - 1/2) + 1.5 * 2^52, which hold x - 1/2 rounded
-    /// to an integer: k = floor(x), or x - 1 for an integer x (then the weight of the next
-    /// entry is 1, the same value). Unlike a float-to-integer cast this is branch-free
-    /// arithmetic. Beyond the support x is clamped to the last entry, which is zero with a zero
-    /// step; the clamp of k also bounds the index, so there is no bounds check.
+    /// G at the table coordinate x = q^2 per_q2 >= 0, linear between entries k = floor(x) and
+    /// k + 1. Beyond the support x is clamped to the last entry, which is zero with a zero step,
+    /// so there is no branch on the support. The vector rows of `render::row` do the same
+    /// arithmetic lane by lane, so both give the same value to the last bit.
     #[inline(always)]
     pub fn f_of_index(&self, x: f64) -> f64 {
-        const ROUNDER: f64 = 6755399441055744.0; // 1.5 * 2^52
-        let x = x.min(ENTRIES as f64);
-        let y = (x - 0.5) + ROUNDER;
-        let k = (y.to_bits() as u32 as usize).min(ENTRIES);
-        let [value, step] = self.table[k];
-        value + step * (x - (y - ROUNDER))
+        // f64::min returns the number when one operand is NaN: a NaN x reads the zero entry.
+        let x = x.min(ENTRIES as f64).max(0.0);
+        // SAFETY: x is a number in [0, ENTRIES], so its truncation is a representable u32.
+        let k = unsafe { x.to_int_unchecked::<u32>() } as usize;
+        let [value, step] = self.table[k.min(ENTRIES)].map(f64::from);
+        let frac = x - k as f64;
+        if cfg!(target_feature = "fma") {
+            step.mul_add(frac, value)
+        } else {
+            value + step * frac
+        }
     }
+
+    /// The table as (value, step to the next value) pairs, `ENTRIES + 1` of them, the last
+    /// zero: the layout the vector lookups of `render::row` gather from.
+    #[inline(always)]
+    pub fn pairs(&self) -> &[[f32; 2]] {
+        &self.table[..]
+    }
+
+    /// The largest table coordinate, at the support (`f_of_index` clamps to it).
+    pub const LAST: f64 = ENTRIES as f64;
 }
 
 /// 2 * integral from 0 to sqrt(S^2 - q^2) of W(sqrt(q^2 + s^2), 1) ds by Simpson's rule in the
@@ -149,16 +164,19 @@ mod tests {
         normalised::<WendlandC6>();
     }
 
-    /// F(0) of the M4 kernel, 2 * integral from 0 to 2 of W(s, 1) ds, against a fine midpoint
-    /// rule.
+    /// F(0) of the M4 kernel, 2 * integral from 0 to 2 of W(s, 1) ds: the Simpson integral
+    /// against a fine midpoint rule to 1e-8, and the table's f32 entry against it to its
+    /// rounding (2^-24 relative).
     #[test]
     fn central_value_matches_direct_integration() {
-        let p = ProjectedKernel::new::<M4>();
         let n = 200000;
         let ds = 2.0 / n as f64;
         let direct: f64 = (0..n)
             .map(|k| 2.0 * M4::w::<3>((k as f64 + 0.5) * ds, 1.0) * ds)
             .sum();
-        assert!((p.f_of_q2(0.0) / direct - 1.0).abs() < 1e-8);
+        let simpson = line_integral::<M4>(0.0);
+        assert!((simpson / direct - 1.0).abs() < 1e-8);
+        let p = ProjectedKernel::new::<M4>();
+        assert!((p.f_of_q2(0.0) / simpson - 1.0).abs() < 6e-8);
     }
 }
