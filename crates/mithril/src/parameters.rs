@@ -257,6 +257,24 @@ impl Parameters {
                 )
             },
         )?;
+        if let ics::Params::Bondi(b) = &self.ics {
+            let origin = |x: &Vec<f64>| x.iter().all(|&c| c == 0.0);
+            check(
+                self.stars.kind == crate::nbody::StarsKind::List
+                    && self.stars.masses.len() == 1
+                    && self.stars.masses[0] == b.point_mass
+                    && self.stars.positions.first().is_some_and(origin),
+                "stars.kind",
+                || {
+                    format!(
+                        "ics.kind = \"bondi\" is the flow onto one point mass at the origin: set \
+                         [stars] kind = \"list\", masses = [{}] (ics.point_mass), \
+                         positions = [[0, 0, 0]]",
+                        b.point_mass
+                    )
+                },
+            )?;
+        }
         if self.sinks.enabled {
             check(
                 !no_gas && self.hydro.scheme != hydro::SchemeKind::None,
@@ -333,6 +351,7 @@ impl Parameters {
             &self.glass,
             &self.boundary,
             &self.eos,
+            self.gravity.g(),
             self.hydro.eta,
             if self.hydro.scheme == hydro::SchemeKind::None {
                 ParticleKind::Body

@@ -172,7 +172,7 @@ fn unknown_ics_kind_suggests() {
             &replaced("kind = \"shock_tube\"", "kind = \"shocktube\""),
             &[]
         ),
-        "run.toml:14:8: ics.kind: unknown value \"shocktube\"; did you mean `shock_tube`? (allowed: \"shock_tube\", \"sedov\", \"colliding_flows\", \"lattice\", \"file\", \"plummer\", \"cold_sphere\", \"evrard\", \"polytrope\", \"rotating_cloud\", \"jeans_wave\", \"soundwave\", \"gresho\", \"khi\", \"noh\", \"square\", \"none\")"
+        "run.toml:14:8: ics.kind: unknown value \"shocktube\"; did you mean `shock_tube`? (allowed: \"shock_tube\", \"sedov\", \"colliding_flows\", \"lattice\", \"file\", \"plummer\", \"cold_sphere\", \"evrard\", \"polytrope\", \"rotating_cloud\", \"bondi\", \"jeans_wave\", \"soundwave\", \"gresho\", \"khi\", \"noh\", \"square\", \"none\")"
     );
 }
 
@@ -588,4 +588,27 @@ fn meshless_settings_are_checked() {
     let evrard = include_str!("../../../examples/evrard.toml");
     let e = error_of(evrard, &["hydro.scheme=\"mfv\""]);
     assert!(e.contains("gravity.enabled") && e.contains("mfv"), "{e}");
+}
+
+/// The Bondi flow needs its accretor as the one star of `[stars]`, with `ics.point_mass`, at
+/// the origin, and an isothermal gas; each mismatch names the key.
+#[test]
+fn bondi_flow_needs_its_point_mass_and_an_isothermal_gas() {
+    let bondi = include_str!("../../../examples/bondi.toml");
+    assert!(Parameters::from_toml_str(bondi, "bondi.toml", &[]).is_ok());
+    for sets in [
+        &["stars.masses=[2.0]"][..],
+        &["stars.positions=[[0.1, 0.0, 0.0]]"],
+        &["stars.kind=\"binary\"", "stars.masses=[0.5, 0.5]"],
+    ] {
+        let e = error_of(bondi, sets);
+        assert!(
+            e.contains("stars.kind") && e.contains("ics.point_mass"),
+            "{sets:?}: {e}"
+        );
+    }
+    let e = error_of(bondi, &["eos.kind=\"adiabatic\""]);
+    assert!(e.contains("eos.kind") && e.contains("isothermal"), "{e}");
+    let e = error_of(bondi, &["ics.density=-1.0"]);
+    assert!(e.contains("ics.density: must be positive"), "{e}");
 }

@@ -425,3 +425,68 @@ fn boss_bodenheimer_cloud_collapses_to_a_bar_and_forms_sinks() {
     );
     assert!((m1 - m0).abs() < 1e-10 * m0, "mass changed by {}", m1 - m0);
 }
+
+/// The sink's accreted mass at the times `times`, stepping `sim` to each.
+fn accreted_at(sim: &mut dyn DynSimulation<3>, times: &[f64]) -> Vec<f64> {
+    times
+        .iter()
+        .map(|&t| {
+            while sim.time() < t * (1.0 - 1e-12) {
+                let dt = sim.timestep().min(t - sim.time());
+                sim.advance(dt).unwrap();
+            }
+            sim.stars().unwrap().accreted_mass[0]
+        })
+        .collect()
+}
+
+/// Least-squares slope of y against x.
+fn slope(x: &[f64], y: &[f64]) -> f64 {
+    let n = x.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = x.iter().map(|a| (a - mx) * (a - mx)).sum();
+    sxy / sxx
+}
+
+/// Bondi (1952) accretion, `examples/bondi.toml` (the isothermal transonic inflow onto a point
+/// mass M = 1 with c = G = 1, sonic radius r_s = 0.5, out to 8 r_s; a sink of radius r_s / 4
+/// accreting the bound gas that enters it): the accretion rate, the least-squares slope of the
+/// accreted mass over t = 1 ... 3 (2 to 6 sonic crossing times, before the rarefaction from
+/// the free outer edge reaches the sonic point), is within 10% of the Bondi rate
+/// pi e^(3/2) G^2 M^2 rho_inf / c^3 at the sink's mean mass in the window. The rate in each
+/// half of the window is printed to show the flow is steady.
+///
+/// Measured (50000 particles, global timestep, 859 s on two cores): 1.3940e-3 against
+/// 1.4158e-3, -1.5%; -4.4% over t = 1-2 and +2.9% over t = 2-3; 44593 gas particles left.
+#[test]
+#[ignore = "long tier: 50000 particles on the global timestep set by the gas at the sink, \
+            about 14 minutes on two cores"]
+fn bondi_accretion_onto_a_sink_matches_the_isothermal_rate() {
+    let text = include_str!("../../../examples/bondi.toml");
+    let (params, _) = common::params("bondi", text, &[]);
+    let mithril::ics::Params::Bondi(ics) = params.ics.clone() else {
+        unreachable!("the example is a Bondi flow")
+    };
+    let flow = ics.flow(params.gravity.g(), params.eos.sound_speed);
+    let mut sim = simulation::build::<3>(params, Start::Fresh).unwrap();
+    let times: Vec<f64> = (0..=8).map(|k| 1.0 + 0.25 * k as f64).collect();
+    let accreted = accreted_at(sim.as_mut(), &times);
+    let m_mean = ics.point_mass + 0.5 * (accreted[0] + accreted[8]);
+    let exact = flow.accretion_rate() * (m_mean / ics.point_mass).powi(2);
+    let rate = slope(&times, &accreted);
+    let first = slope(&times[..5], &accreted[..5]);
+    let second = slope(&times[4..], &accreted[4..]);
+    println!(
+        "Bondi accretion: rate {rate:.4e} over t = 1-3 against {exact:.4e} ({:+.1}%); \
+         t = 1-2 {first:.4e} ({:+.1}%), t = 2-3 {second:.4e} ({:+.1}%); {} gas particles left",
+        100.0 * (rate / exact - 1.0),
+        100.0 * (first / exact - 1.0),
+        100.0 * (second / exact - 1.0),
+        sim.parts().len()
+    );
+    assert!(
+        (rate / exact - 1.0).abs() < 0.1,
+        "accretion rate {rate:.4e} against the Bondi rate {exact:.4e}"
+    );
+}

@@ -1,5 +1,7 @@
 //! Exact solutions and error norms used by tests and `mithril validate`.
 //!
+//! - [`bondi`]: isothermal Bondi (1952) accretion onto a point mass (the transonic flow and
+//!   its rate).
 //! - [`riemann`]: exact Riemann solver for the 1D Euler equations (Toro 2009, ch. 4).
 //! - [`riemann_isothermal`]: exact Riemann solver for 1D isothermal gas, P = c^2 rho.
 //! - [`sedov`]: Sedov–Taylor point blast in planar, cylindrical and spherical geometry
@@ -12,6 +14,7 @@
 //! - [`profiles`]: radial profiles in log-spaced bins about a centre, tabulated reference
 //!   solutions read from text and interpolated, and the mean deviation between the two.
 
+pub mod bondi;
 pub mod evrard;
 pub mod gresho;
 pub mod khi;

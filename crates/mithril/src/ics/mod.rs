@@ -1,5 +1,6 @@
 //! Initial conditions: `[ics]`, chosen by `ics.kind`.
 
+pub mod bondi;
 pub mod budget;
 pub mod cold_sphere;
 pub mod colliding_flows;
@@ -47,6 +48,7 @@ pub enum Params {
     Evrard(evrard::Params),
     Polytrope(polytrope::Params),
     RotatingCloud(rotating_cloud::Params),
+    Bondi(bondi::Params),
     JeansWave(jeans_wave::Params),
     Soundwave(soundwave::Params),
     Gresho(gresho::Params),
@@ -82,6 +84,7 @@ impl Params {
             Params::Evrard(_) => "evrard",
             Params::Polytrope(_) => "polytrope",
             Params::RotatingCloud(_) => "rotating_cloud",
+            Params::Bondi(_) => "bondi",
             Params::JeansWave(_) => "jeans_wave",
             Params::Soundwave(_) => "soundwave",
             Params::Gresho(_) => "gresho",
@@ -104,6 +107,7 @@ const KINDS: &[&str] = &[
     "evrard",
     "polytrope",
     "rotating_cloud",
+    "bondi",
     "jeans_wave",
     "soundwave",
     "gresho",
@@ -199,6 +203,7 @@ impl Params {
             "evrard" => Params::Evrard(decoder.decode(rest, "ics")?),
             "polytrope" => Params::Polytrope(decoder.decode(rest, "ics")?),
             "rotating_cloud" => Params::RotatingCloud(decoder.decode(rest, "ics")?),
+            "bondi" => Params::Bondi(decoder.decode(rest, "ics")?),
             "jeans_wave" => Params::JeansWave(decoder.decode(rest, "ics")?),
             "soundwave" => Params::Soundwave(decoder.decode(rest, "ics")?),
             "gresho" => Params::Gresho(decoder.decode(rest, "ics")?),
@@ -231,6 +236,7 @@ impl Params {
             Params::Evrard(p) => Some(p.lattice),
             Params::Polytrope(p) => Some(p.lattice),
             Params::RotatingCloud(p) => Some(p.lattice),
+            Params::Bondi(p) => Some(p.lattice),
             Params::JeansWave(p) => Some(p.lattice),
             Params::Soundwave(p) => Some(p.lattice),
             Params::Gresho(p) => Some(p.lattice),
@@ -277,6 +283,7 @@ impl Params {
             Params::Evrard(p) => (p.particles as f64, "ics.particles"),
             Params::Polytrope(p) => (p.particles as f64, "ics.particles"),
             Params::RotatingCloud(p) => (p.particles as f64, "ics.particles"),
+            Params::Bondi(p) => (p.particles as f64, "ics.particles"),
             Params::ColdSphere(p) if p.resolution > 0 => {
                 ((p.resolution as f64).powi(dim as i32), "ics.resolution")
             }
@@ -305,6 +312,7 @@ impl Params {
             Params::Evrard(p) => p.validate(dim, eos),
             Params::Polytrope(p) => p.validate(dim, eos),
             Params::RotatingCloud(p) => p.validate(dim),
+            Params::Bondi(p) => p.validate(dim, eos),
             Params::JeansWave(p) => p.validate(dim, boundary, eos),
             Params::Soundwave(p) => p.validate(dim, boundary, eos),
             Params::Gresho(p) => p.validate(dim, boundary, eos),
@@ -418,7 +426,8 @@ pub fn require_periodic(
 }
 
 /// Builds the initial particles of `[ics]` (`glass` for glass lattices, `boundary` for the box,
-/// `eos` for u from pressure, `eta` for the first guess of h; `expected` is the kind of
+/// `eos` for u from pressure, `g` for the flows in a point mass's field, `eta` for the first
+/// guess of h; `expected` is the kind of
 /// particle the run moves, which a file must hold). Positions, velocities, masses, u
 /// and a first guess of h are set; density and the final h come from the first density pass.
 /// With them, the `Time` of an IC file (`None` for the other kinds).
@@ -427,6 +436,7 @@ pub fn generate<const D: usize>(
     glass: &glass::Params,
     boundary: &boundary::Params,
     eos: &eos::Params,
+    g: f64,
     eta: f64,
     expected: ParticleKind,
 ) -> crate::error::Result<(Particles<D>, Option<f64>)> {
@@ -454,6 +464,7 @@ pub fn generate<const D: usize>(
         Params::Evrard(p) => evrard::generate::<D>(p, eta)?,
         Params::Polytrope(p) => polytrope::generate::<D>(p, &eos, eta)?,
         Params::RotatingCloud(p) => rotating_cloud::generate::<D>(p, &eos, eta)?,
+        Params::Bondi(p) => bondi::generate::<D>(p, &eos, g, eta)?,
         Params::JeansWave(p) => jeans_wave::generate::<D>(p, boundary, &eos, eta)?,
         Params::Soundwave(p) => soundwave::generate::<D>(p, boundary, &eos, eta)?,
         Params::Gresho(p) => gresho::generate::<D>(p, boundary, &eos, eta)?,

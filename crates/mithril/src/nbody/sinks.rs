@@ -12,7 +12,12 @@
 //! - its potential is the lowest of that group (`potential_minimum`; needs self-gravity);
 //! - the flow converges there, div v_i < 0 (`converging`);
 //! - the group is bound: thermal + kinetic (in its centre-of-mass frame) + gravitational energy
-//!   (its pairs, kernel-softened as the gas's self-gravity) < 0 (`bound`).
+//!   (its pairs, kernel-softened as the gas's self-gravity) < 0 (`bound`);
+//! - (`hill`, off by default) it is dense enough to survive the tides of every existing star or
+//!   sink s, rho_i > rho_Hill = 3 X_Hill (-dr . da) / (4 pi G |dr|^2) with X_Hill = 4,
+//!   dr = x_i - x_s and da = a_i - a_s (for a point mass, -dr . da / |dr|^2 = G M_s / |dr|^3),
+//!   and it does not fall into s within its own free-fall time sqrt(3 pi / (32 G rho_i)) at its
+//!   present approach speed (Hubber, Walch & Whitworth 2013, sec. 2.1).
 //!
 //! Accretion: gas inside a sink's radius (the nearest sink's if several) is taken in when it
 //! is bound to the sink as a two-body system, |v - v_s|^2 / 2 < G M_s / |x - x_s|
@@ -51,6 +56,7 @@ pub struct Params {
     pub potential_minimum: bool,
     pub converging: bool,
     pub bound: bool,
+    pub hill: bool,
 }
 
 impl Default for Params {
@@ -63,6 +69,7 @@ impl Default for Params {
             potential_minimum: true,
             converging: true,
             bound: true,
+            hill: false,
         }
     }
 }
@@ -184,6 +191,9 @@ pub fn form_and_accrete<const D: usize>(
         if p.bound && group_energy(gas, &group, g, kernel) >= 0.0 {
             continue;
         }
+        if p.hill && !outside_hill_spheres(gas, i, stars, g) {
+            continue;
+        }
         let k = stars.len();
         stars.push(0, 0.0, x_i, Vector::zero());
         stars.radius[k] = r_s;
@@ -250,6 +260,32 @@ pub fn form_and_accrete<const D: usize>(
     changes
 }
 
+/// The tidal factor X_Hill of the Hill-sphere test (Hubber, Walch & Whitworth 2013).
+const X_HILL: f64 = 4.0;
+
+/// The Hill-sphere and infall tests of gas particle i against every star (module doc): true if
+/// it may form a sink.
+fn outside_hill_spheres<const D: usize>(
+    gas: &Particles<D>,
+    i: usize,
+    stars: &Stars<D>,
+    g: f64,
+) -> bool {
+    use std::f64::consts::PI;
+    let rho = gas.rho[i];
+    let t_ff = (3.0 * PI / (32.0 * g * rho)).sqrt();
+    (0..stars.len()).all(|s| {
+        let dr = gas.pos[i] - stars.pos[s];
+        let da = gas.acc[i] - (stars.acc[s] + stars.gas_acc[s]);
+        let dv = gas.vel[i] - stars.vel[s];
+        let r2 = dr.norm2();
+        let rho_hill = 3.0 * X_HILL * -dr.dot(&da) / (4.0 * PI * g * r2);
+        let approach = -dr.dot(&dv);
+        let falls_in = approach > 0.0 && r2 / approach < t_ff;
+        rho > rho_hill && !falls_in
+    })
+}
+
 /// Thermal + kinetic (centre-of-mass frame) + gravitational energy of the gas particles
 /// `group`; the pairs softened with the kernel at the larger of their two h.
 fn group_energy<const D: usize>(
@@ -273,4 +309,45 @@ fn group_energy<const D: usize>(
         }
     }
     e
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A gas particle at distance 1 from a star of mass 1 (G = 1), pulled by it alone, has
+    /// -dr . da / |dr|^2 = 1, so rho_Hill = 3 X_Hill / (4 pi) = 0.955: below it the particle
+    /// may not form a sink, above it may; and a dense one approaching fast enough to arrive
+    /// within its free-fall time may not either.
+    #[test]
+    fn hill_sphere_and_infall_tests() {
+        let mut stars = Stars::<3>::default();
+        stars.push(0, 1.0, Vector::zero(), Vector::zero());
+        let gas_at = |rho: f64, v: f64| {
+            let mut gas = Particles::<3>::with_capacity(1);
+            let x = Vector([1.0, 0.0, 0.0]);
+            gas.push(0, 1e-3, x, Vector([-v, 0.0, 0.0]), 1.0, 0.1);
+            gas.rho[0] = rho;
+            gas.acc[0] = Vector([-1.0, 0.0, 0.0]);
+            gas
+        };
+        let rho_hill = 3.0 * X_HILL / (4.0 * std::f64::consts::PI);
+        assert!(!outside_hill_spheres(
+            &gas_at(0.99 * rho_hill, 0.0),
+            0,
+            &stars,
+            1.0
+        ));
+        assert!(outside_hill_spheres(
+            &gas_at(1.01 * rho_hill, 0.0),
+            0,
+            &stars,
+            1.0
+        ));
+        // rho = 10: t_ff = sqrt(3 pi / 320) = 0.171; at speed 10 it arrives in 0.1.
+        assert!(!outside_hill_spheres(&gas_at(10.0, 10.0), 0, &stars, 1.0));
+        assert!(outside_hill_spheres(&gas_at(10.0, 1.0), 0, &stars, 1.0));
+        // Moving away is no infall.
+        assert!(outside_hill_spheres(&gas_at(10.0, -10.0), 0, &stars, 1.0));
+    }
 }
