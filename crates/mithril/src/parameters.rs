@@ -234,9 +234,9 @@ impl Parameters {
     }
 
     /// A run needs particles of some kind; the figure-eight needs G = 1; stars beside gas move
-    /// by the kick-drift-kick splitting of `nbody::module`, which fits the global-step KDK
-    /// leapfrog of the gas (the other integrators and block timesteps of the gas are not
-    /// coupled to them yet).
+    /// by the kick-drift-kick splitting of `nbody::module`, which fits the KDK leapfrog of the
+    /// gas, on its global step or on each of its block sub-steps (the other integrators are
+    /// not coupled to them yet).
     fn validate_stars(&self) -> Result<(), Invalid> {
         use crate::config::check;
         let no_gas = matches!(self.ics, ics::Params::None(_));
@@ -296,14 +296,19 @@ impl Parameters {
         if !(self.stars.enabled() || self.sinks.enabled) {
             return Ok(());
         }
-        // Stars have their own block steps; the driver's block-step cycle does not move them.
-        check(self.time.block_levels == 1, "time.block_levels", || {
-            format!(
-                "runs with stars take the global gas timestep (time.block_levels = 1; the stars \
-                 have block steps of their own), got {}",
-                self.time.block_levels
-            )
-        })?;
+        // Without gas the stars' own block steps are the only ones; the gas's cycle has
+        // nothing to plan.
+        check(
+            !no_gas || self.time.block_levels == 1,
+            "time.block_levels",
+            || {
+                format!(
+                    "a run of stars alone takes their own block steps (Hermite): set \
+                     time.block_levels = 1 (it sets the gas's levels), got {}",
+                    self.time.block_levels
+                )
+            },
+        )?;
         check(
             no_gas || self.time.integrator == time::IntegratorKind::LeapfrogKdk,
             "time.integrator",

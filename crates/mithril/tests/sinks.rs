@@ -218,16 +218,28 @@ fn a_sink_forms_at_the_centre_when_the_collapse_passes_rho_sink() {
 /// its checkpoint writes the same `conserved.csv` and the same sink, bit for bit.
 #[test]
 fn restart_while_accreting_is_exact() {
-    let sets = [
+    restart_while_accreting("sinks-restart", &[]);
+}
+
+/// The same on four block-timestep levels, the run cut in the middle of a cycle.
+#[test]
+fn restart_while_accreting_on_block_steps_is_exact() {
+    restart_while_accreting("sinks-restart-block", &["time.block_levels=4"]);
+}
+
+fn restart_while_accreting(name: &str, extra: &[&str]) {
+    let mut sets = vec![
         "ics.particles=1000",
         "sinks.radius=0.3",
         "simulation.t_end=0.5",
         "output.snapshot_dt=0.25",
     ];
+    sets.extend_from_slice(extra);
     let (whole_params, whole_dir) =
-        common::params("sinks-restart-whole", COLD_SPHERE_WITH_SINK, &sets);
+        common::params(&format!("{name}-whole"), COLD_SPHERE_WITH_SINK, &sets);
     let whole = simulation::run(whole_params, &mut simulation::Silent).unwrap();
-    let (cut_params, cut_dir) = common::params("sinks-restart-cut", COLD_SPHERE_WITH_SINK, &sets);
+    let (cut_params, cut_dir) =
+        common::params(&format!("{name}-cut"), COLD_SPHERE_WITH_SINK, &sets);
     let first = simulation::run(cut_params, &mut common::StopAfter(whole.steps / 2, 0)).unwrap();
     assert!(first.stopped_at.is_some());
     let rest = simulation::restart(&cut_dir, &[], &mut simulation::Silent).unwrap();
@@ -264,7 +276,7 @@ fn restart_while_accreting_is_exact() {
     }
     let accreted = read(a, "PartType5/AccretedMass");
     println!(
-        "restart while accreting: {} steps, sink accreted {:.4}",
+        "restart while accreting {extra:?}: {} steps, sink accreted {:.4}",
         whole.steps,
         f64::from_bits(accreted[0])
     );
@@ -426,15 +438,14 @@ fn boss_bodenheimer_cloud_collapses_to_a_bar_and_forms_sinks() {
     assert!((m1 - m0).abs() < 1e-10 * m0, "mass changed by {}", m1 - m0);
 }
 
-/// The sink's accreted mass at the times `times`, stepping `sim` to each.
+/// The sink's accreted mass at the times `times`, running `sim` to each (as the CLI does: on
+/// block steps if the parameters ask for them).
 fn accreted_at(sim: &mut dyn DynSimulation<3>, times: &[f64]) -> Vec<f64> {
     times
         .iter()
         .map(|&t| {
-            while sim.time() < t * (1.0 - 1e-12) {
-                let dt = sim.timestep().min(t - sim.time());
-                sim.advance(dt).unwrap();
-            }
+            sim.set_t_end(t).unwrap();
+            sim.run(&mut simulation::Silent).unwrap();
             sim.stars().unwrap().accreted_mass[0]
         })
         .collect()
@@ -449,44 +460,78 @@ fn slope(x: &[f64], y: &[f64]) -> f64 {
     sxy / sxx
 }
 
-/// Bondi (1952) accretion, `examples/bondi.toml` (the isothermal transonic inflow onto a point
-/// mass M = 1 with c = G = 1, sonic radius r_s = 0.5, out to 8 r_s; a sink of radius r_s / 4
-/// accreting the bound gas that enters it): the accretion rate, the least-squares slope of the
-/// accreted mass over t = 1 ... 3 (2 to 6 sonic crossing times, before the rarefaction from
-/// the free outer edge reaches the sonic point), is within 10% of the Bondi rate
-/// pi e^(3/2) G^2 M^2 rho_inf / c^3 at the sink's mean mass in the window. The rate in each
-/// half of the window is printed to show the flow is steady.
-///
-/// Measured (50000 particles, global timestep, 859 s on two cores): 1.3940e-3 against
-/// 1.4158e-3, -1.5%; -4.4% over t = 1-2 and +2.9% over t = 2-3; 44593 gas particles left.
-#[test]
-#[ignore = "long tier: 50000 particles on the global timestep set by the gas at the sink, \
-            about 14 minutes on two cores"]
-fn bondi_accretion_onto_a_sink_matches_the_isothermal_rate() {
+/// Bondi (1952) accretion with `examples/bondi.toml` and `sets`: the accretion rate (the
+/// least-squares slope of the accreted mass over t = 1 ... 3, 2 to 6 sonic crossing times,
+/// before the rarefaction from the free outer edge reaches the sonic point) over the Bondi
+/// rate pi e^(3/2) G^2 M^2 rho_inf / c^3 at the sink's mean mass in the window, minus one;
+/// the same over t = 1-2 and t = 2-3 (is the flow steady?); and the relative change of the
+/// total mass, gas and sink.
+fn bondi_rate_error(name: &str, sets: &[&str]) -> ([f64; 3], f64) {
     let text = include_str!("../../../examples/bondi.toml");
-    let (params, _) = common::params("bondi", text, &[]);
+    let (params, _) = common::params(name, text, sets);
     let mithril::ics::Params::Bondi(ics) = params.ics.clone() else {
         unreachable!("the example is a Bondi flow")
     };
     let flow = ics.flow(params.gravity.g(), params.eos.sound_speed);
     let mut sim = simulation::build::<3>(params, Start::Fresh).unwrap();
+    let total = |sim: &dyn DynSimulation<3>| -> f64 {
+        sim.parts().mass.iter().sum::<f64>() + sim.stars().unwrap().mass.iter().sum::<f64>()
+    };
+    let mass0 = total(sim.as_ref());
+    let n0 = sim.parts().len();
     let times: Vec<f64> = (0..=8).map(|k| 1.0 + 0.25 * k as f64).collect();
     let accreted = accreted_at(sim.as_mut(), &times);
     let m_mean = ics.point_mass + 0.5 * (accreted[0] + accreted[8]);
     let exact = flow.accretion_rate() * (m_mean / ics.point_mass).powi(2);
-    let rate = slope(&times, &accreted);
-    let first = slope(&times[..5], &accreted[..5]);
-    let second = slope(&times[4..], &accreted[4..]);
+    let errors = [
+        slope(&times, &accreted) / exact - 1.0,
+        slope(&times[..5], &accreted[..5]) / exact - 1.0,
+        slope(&times[4..], &accreted[4..]) / exact - 1.0,
+    ];
+    let dm = (total(sim.as_ref()) - mass0).abs() / mass0;
     println!(
-        "Bondi accretion: rate {rate:.4e} over t = 1-3 against {exact:.4e} ({:+.1}%); \
-         t = 1-2 {first:.4e} ({:+.1}%), t = 2-3 {second:.4e} ({:+.1}%); {} gas particles left",
-        100.0 * (rate / exact - 1.0),
-        100.0 * (first / exact - 1.0),
-        100.0 * (second / exact - 1.0),
+        "Bondi accretion, {n0} particles {sets:?}: rate over t = 1-3 {:+.1}% from the Bondi rate \
+         {exact:.4e}; t = 1-2 {:+.1}%, t = 2-3 {:+.1}%; {} gas particles left; total mass \
+         changed by {dm:.1e}",
+        100.0 * errors[0],
+        100.0 * errors[1],
+        100.0 * errors[2],
         sim.parts().len()
     );
+    (errors, dm)
+}
+
+/// Bondi accretion (`bondi_rate_error`) at 20000 particles on 8 block-timestep levels: the
+/// rate over t = 1-3 within 10% of the Bondi rate, and mass conserved to 1e-12 through the
+/// accretion.
+///
+/// Measured (34.5 s on two cores): -3.5% (-7.0% over t = 1-2, +1.1% over t = 2-3), the
+/// total mass changed by 4.1e-14. The example's 50000 particles give -1.4% (the long-tier
+/// test below).
+#[test]
+fn bondi_accretion_onto_a_sink_matches_the_isothermal_rate() {
+    let ([rate, ..], dm) = bondi_rate_error("bondi-20k", &["ics.particles=20000"]);
     assert!(
-        (rate / exact - 1.0).abs() < 0.1,
-        "accretion rate {rate:.4e} against the Bondi rate {exact:.4e}"
+        rate.abs() < 0.1,
+        "accretion rate off the Bondi rate by {rate:+.3}"
+    );
+    assert!(dm < 1e-12, "total mass changed by {dm:.2e}");
+}
+
+/// Long tier: the same at the example's 50000 particles, to 5%; and on the global timestep,
+/// which must agree with the block steps to 1% of the rate.
+///
+/// Measured: block steps (97 s on two cores) -1.4% (-4.2% over t = 1-2, +2.8% over t = 2-3);
+/// the global timestep (859 s) -1.5% (-4.4%, +2.9%).
+#[test]
+#[ignore = "long tier: 50000 particles, about 16 minutes on two cores (the global-step run)"]
+fn bondi_accretion_at_50000_particles_on_block_and_global_steps() {
+    let ([block, ..], _) = bondi_rate_error("bondi-50k-block", &[]);
+    let ([global, ..], _) = bondi_rate_error("bondi-50k-global", &["time.block_levels=1"]);
+    assert!(block.abs() < 0.05, "block steps: rate off by {block:+.3}");
+    assert!(global.abs() < 0.05, "global step: rate off by {global:+.3}");
+    assert!(
+        (block - global).abs() < 0.01,
+        "{block:+.4} against {global:+.4}"
     );
 }

@@ -128,9 +128,12 @@ pub trait PhysicsModule<const D: usize>: Send + Sync {
     /// Particle `i` has just completed a step of length `dt`.
     fn end_of_step(&mut self, _parts: &mut Particles<D>, _i: usize, _dt: f64) {}
 
-    /// After a whole step; may create or remove particles (then returns true, and the driver
-    /// rebuilds its tree).
-    fn after_step(&mut self, _parts: &mut Particles<D>) -> Result<bool> {
+    /// After a whole step (or block sub-step); may create or remove particles (then returns
+    /// true, and the driver rebuilds its tree). A module that removes particles does it by
+    /// `swap_remove` and pushes each removed index onto `removed` in the order it removed
+    /// them, so that the driver removes the same slots from its own per-particle state (the
+    /// block timesteps' levels and half-step values).
+    fn after_step(&mut self, _parts: &mut Particles<D>, _removed: &mut Vec<usize>) -> Result<bool> {
         Ok(false)
     }
 

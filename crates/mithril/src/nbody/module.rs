@@ -235,7 +235,7 @@ impl<const D: usize> PhysicsModule<D> for StarsModule<D> {
 
     /// Sink formation and accretion (`nbody::sinks`); gas taken in makes the driver rebuild
     /// its tree.
-    fn after_step(&mut self, parts: &mut Particles<D>) -> Result<bool> {
+    fn after_step(&mut self, parts: &mut Particles<D>, removed: &mut Vec<usize>) -> Result<bool> {
         if !self.sinks.enabled {
             return Ok(false);
         }
@@ -251,6 +251,7 @@ impl<const D: usize> PhysicsModule<D> for StarsModule<D> {
             &gravity,
             self.step_end,
             self.step_dt,
+            removed,
         );
         if changes.formed > 0 {
             // New stars need their acceleration and jerk before their first Hermite step.

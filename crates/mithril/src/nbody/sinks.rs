@@ -141,7 +141,8 @@ pub struct GasGravity<'a> {
 }
 
 /// The sink formation and accretion of one step, on the gas `gas` (whose taken particles are
-/// removed), at `time` after a step of length `dt`.
+/// removed, by `swap_remove` from the highest index down, each index pushed onto `removed`),
+/// at `time` after a step of length `dt`.
 pub fn form_and_accrete<const D: usize>(
     p: &Params,
     stars: &mut Stars<D>,
@@ -149,6 +150,7 @@ pub fn form_and_accrete<const D: usize>(
     gravity: &GasGravity<'_>,
     time: f64,
     dt: f64,
+    removed: &mut Vec<usize>,
 ) -> Changes {
     let GasGravity { g, kernel, support } = *gravity;
     let mut changes = Changes::default();
@@ -255,6 +257,7 @@ pub fn form_and_accrete<const D: usize>(
     for j in (0..n).rev() {
         if taken[j] {
             FieldSet::<D>::swap_remove(gas, j);
+            removed.push(j);
         }
     }
     changes

@@ -32,13 +32,25 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             self.limit_levels(st);
         }
         self.opening_kick(st, &want);
-        let dt_drift = self.drift_and_predict(st);
+        let (next, dt_drift) = next_tick(st);
+        // The modules' own particles (stars) step with every sub-step, their gas forces
+        // from all the gas at its predicted positions (the coupling of `nbody::module`).
+        let moving = !self.relaxing;
+        if moving {
+            self.start_modules(dt_drift)?;
+        }
+        self.drift_and_predict(st, next, dt_drift);
         self.rebuild_if_due(st);
         let active = std::mem::take(&mut st.slots.active);
         let res = self.compute_forces_for(Some(&active));
         st.slots.active = active;
         res?;
         let count = self.closing_kick(st);
+        if moving {
+            for m in &mut self.modules {
+                m.finish_step(&self.parts, dt_drift);
+            }
+        }
         let synchronised = st.tick == st.cycle_len;
         let lands_on_end = synchronised && st.lands_on_end;
         if synchronised {
@@ -157,13 +169,12 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         }
     }
 
-    /// DRIFT AND PREDICT: everyone moves to the next tick at which a step ends (x, h, and rho
-    /// of the inactive ones), with v and u predicted to that time; returns the time advanced.
-    fn drift_and_predict(&mut self, st: &mut BlockState) -> f64 {
+    /// DRIFT AND PREDICT: everyone moves to the next tick at which a step ends, `next`,
+    /// `dt_drift` from now (x, h, and rho of the inactive ones), with v and u predicted to that
+    /// time.
+    fn drift_and_predict(&mut self, st: &mut BlockState, next: u64, dt_drift: f64) {
         let n = self.parts.len();
         let evolve_u = self.evolves_energy();
-        let next = st.slots.t_end.iter().copied().min().unwrap_or(st.cycle_len);
-        let dt_drift = (next - st.tick) as f64 * st.tick_dt;
         for i in 0..n {
             st.slots.active[i] = st.slots.t_end[i] == next;
         }
@@ -196,7 +207,6 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         st.tick = next;
         self.time = st.cycle_start + next as f64 * st.tick_dt;
         self.step += 1;
-        dt_drift
     }
 
     /// Rebuilds (and re-orders) the tree as often per particle-update as the global scheme
@@ -302,4 +312,10 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         st.gathered = gathered;
         st.scattered = scattered;
     }
+}
+
+/// The next tick at which a step ends, and the time to it.
+fn next_tick(st: &BlockState) -> (u64, f64) {
+    let next = st.slots.t_end.iter().copied().min().unwrap_or(st.cycle_len);
+    (next, (next - st.tick) as f64 * st.tick_dt)
 }

@@ -943,14 +943,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         // During relaxation the modules' own particles (stars) stay where they are.
         let moving = !self.relaxing;
         if moving {
-            let (time, step) = (self.time, self.step);
-            let started: Result<()> = self
-                .modules
-                .iter_mut()
-                .try_for_each(|m| m.start_step(&self.parts, time, step, dt));
-            if let Err(e) = started {
-                return Err(self.with_diagnostic(e));
-            }
+            self.start_modules(dt)?;
         }
         match self.params.time.integrator {
             IntegratorKind::LeapfrogKdk => self.step_leapfrog_kdk(dt)?,
@@ -972,6 +965,17 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         Ok(())
     }
 
+    /// The modules' start-of-step hooks for a (sub-)step of length `dt` from now: the stars
+    /// take their first half kick from the gas and move through dt among themselves.
+    pub(crate) fn start_modules(&mut self, dt: f64) -> Result<()> {
+        let (time, step) = (self.time, self.step);
+        let started: Result<()> = self
+            .modules
+            .iter_mut()
+            .try_for_each(|m| m.start_step(&self.parts, time, step, dt));
+        started.map_err(|e| self.with_diagnostic(e))
+    }
+
     /// END-OF-STEP HOOKS: called once for every particle that has just completed a step, with
     /// that particle's own step `dt` (the global dt, or its block step; the block integrator
     /// calls it for the active particles only, after their closing kick). Per-particle
@@ -989,19 +993,56 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     /// the forces again: the accelerations the next step's first kick uses must be those
     /// among the particles that remain, or the pairs with a removed particle would kick one
     /// side only and momentum would not be conserved.
-    fn after_step(&mut self) -> Result<()> {
+    ///
+    /// Under block timesteps only the active particles (whose next step starts now, with an
+    /// opening kick from these accelerations) are evaluated again; the others' accelerations
+    /// are replaced at the end of their steps.
+    pub(crate) fn after_step(&mut self) -> Result<()> {
+        let n_before = self.parts.len();
         let mut changed = false;
+        let mut removed = Vec::new();
         for m in &mut self.modules {
-            changed |= m.after_step(&mut self.parts)?;
+            changed |= m.after_step(&mut self.parts, &mut removed)?;
         }
+        self.remove_driver_slots(n_before, &removed);
         if changed {
             self.rebuild_tree();
             let updates = self.updates;
-            self.compute_forces()?;
+            if self.params.time.block_levels > 1 && self.block.in_cycle {
+                let active = std::mem::take(&mut self.block.slots.active);
+                let res = self.compute_forces_for(Some(&active));
+                self.block.slots.active = active;
+                res?;
+            } else {
+                self.compute_forces()?;
+            }
             // A re-evaluation, not new work on the step's particles.
             self.updates = updates;
         }
         Ok(())
+    }
+
+    /// Removes from the driver's own per-particle state (half-step values, block-timestep
+    /// slots) the slots `removed` took out of `n_before` particles, by the same sequence of
+    /// swap-removals, so that slot i stays particle i's.
+    fn remove_driver_slots(&mut self, n_before: usize, removed: &[usize]) {
+        if removed.is_empty() {
+            return;
+        }
+        let half = FieldSet::<D>::len(&self.half) == n_before;
+        let slots = FieldSet::<D>::len(&self.block.slots) == n_before;
+        let mass_half = self.mass_half.len() == n_before;
+        for &j in removed {
+            if half {
+                FieldSet::<D>::swap_remove(&mut self.half, j);
+            }
+            if slots {
+                FieldSet::<D>::swap_remove(&mut self.block.slots, j);
+            }
+            if mass_half {
+                self.mass_half.swap_remove(j);
+            }
+        }
     }
 
     /// The damped relaxation phase of `[relaxation]` (see `RelaxationParams`); does nothing if
@@ -1201,8 +1242,11 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             }
         }
         // The final state is always written (once: with t_end = 0 it is the t = 0 snapshot).
+        // It stands for a regular snapshot due at t_end too, so that a run continued from
+        // here (`set_t_end`) does not take that time as still to come.
         if self.last_snapshot_step != Some(self.step) {
             self.write_snapshot_now()?;
+            self.pass_snapshot_times();
         }
         self.log
             .flush()
@@ -1310,10 +1354,15 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
 
     fn write_due_snapshot(&mut self) -> Result<()> {
         self.write_snapshot_now()?;
+        self.pass_snapshot_times();
+        Ok(())
+    }
+
+    /// Moves the next regular snapshot past the current time.
+    fn pass_snapshot_times(&mut self) {
         while self.next_snapshot_time() <= self.time * (1.0 + 1e-12) {
             self.next_snapshot += 1;
         }
-        Ok(())
     }
 
     /// The time of the next regular snapshot: the next of `output.times` (infinity after the
