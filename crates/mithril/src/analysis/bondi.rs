@@ -122,36 +122,35 @@ impl EnclosedMass {
 
     /// The integral to x (linear between nodes; x beyond the table is clamped).
     pub fn at(&self, x: f64) -> f64 {
-        let k = self.table.partition_point(|&(xk, _)| xk < x);
-        if k == 0 {
-            return 0.0;
-        }
-        if k >= self.table.len() {
-            return self.table.last().map_or(0.0, |t| t.1);
-        }
-        let (x0, i0) = self.table[k - 1];
-        let (x1, i1) = self.table[k];
-        i0 + (i1 - i0) * (x - x0) / (x1 - x0)
+        interpolate(&self.table, x, |&(x, _)| x, |&(_, i)| i)
     }
 
     /// The x whose integral is `value` (linear between nodes).
     pub fn inverse(&self, value: f64) -> f64 {
-        let k = self.table.partition_point(|&(_, ik)| ik < value);
-        if k == 0 {
-            return 0.0;
-        }
-        if k >= self.table.len() {
-            return self.table.last().map_or(0.0, |t| t.0);
-        }
-        let (x0, i0) = self.table[k - 1];
-        let (x1, i1) = self.table[k];
-        x0 + (x1 - x0) * (value - i0) / (i1 - i0)
+        interpolate(&self.table, value, |&(_, i)| i, |&(x, _)| x)
     }
 
     /// The integral to the table's end.
     pub fn total(&self) -> f64 {
         self.table.last().map_or(0.0, |t| t.1)
     }
+}
+
+/// Linear interpolation of `value` against `key` in a table in which both increase, at
+/// key = `at`, clamped to the table's ends.
+fn interpolate(
+    table: &[(f64, f64)],
+    at: f64,
+    key: impl Fn(&(f64, f64)) -> f64,
+    value: impl Fn(&(f64, f64)) -> f64,
+) -> f64 {
+    let k = table.partition_point(|t| key(t) < at);
+    if k == 0 || k == table.len() {
+        let end = if k == 0 { table.first() } else { table.last() };
+        return end.map_or(0.0, &value);
+    }
+    let (lo, hi) = (&table[k - 1], &table[k]);
+    value(lo) + (value(hi) - value(lo)) * (at - key(lo)) / (key(hi) - key(lo))
 }
 
 #[cfg(test)]
