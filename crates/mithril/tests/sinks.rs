@@ -506,7 +506,7 @@ fn bondi_rate_error(name: &str, sets: &[&str]) -> ([f64; 3], f64) {
 /// accretion.
 ///
 /// Measured (34.5 s on two cores): -3.5% (-7.0% over t = 1-2, +1.1% over t = 2-3), the
-/// total mass changed by 4.1e-14. The example's 50000 particles give -1.4% (the long-tier
+/// total mass changed by 4.1e-14. The example's 50000 particles give -1.5% (the long-tier
 /// test below).
 #[test]
 fn bondi_accretion_onto_a_sink_matches_the_isothermal_rate() {
@@ -521,8 +521,9 @@ fn bondi_accretion_onto_a_sink_matches_the_isothermal_rate() {
 /// Long tier: the same at the example's 50000 particles, to 5%; and on the global timestep,
 /// which must agree with the block steps to 1% of the rate.
 ///
-/// Measured: block steps (97 s on two cores) -1.4% (-4.2% over t = 1-2, +2.8% over t = 2-3);
-/// the global timestep (859 s) -1.5% (-4.4%, +2.9%).
+/// Measured (974 s for both on two cores; the block-step run alone takes about 100 s): block
+/// steps -1.5% (-4.3% over t = 1-2, +2.9% over t = 2-3), the global timestep -1.5% (-4.4%,
+/// +2.9%); the total mass changed by 5.3e-13 in both.
 #[test]
 #[ignore = "long tier: 50000 particles, about 16 minutes on two cores (the global-step run)"]
 fn bondi_accretion_at_50000_particles_on_block_and_global_steps() {
