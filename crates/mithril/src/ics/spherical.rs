@@ -1,6 +1,7 @@
-//! Shared by the self-gravity initial conditions (`plummer`, `cold_sphere`, `evrard`,
-//! `polytrope`, `jeans_wave`; G = 1, 3D only): the dimension and EOS checks, a lattice ball of
-//! about N points, and the radial stretch that maps a uniform ball onto a spherical profile.
+//! Shared by the spherical initial conditions (`plummer`, `cold_sphere`, `evrard`, `polytrope`,
+//! `rotating_cloud`, `bondi`, and `jeans_wave`'s checks; 3D only): the dimension and EOS
+//! checks, a lattice ball of about N points, and the radial stretch that maps a uniform ball
+//! onto a spherical profile.
 
 use super::LatticeKind;
 use super::lattice::fill_sphere;
