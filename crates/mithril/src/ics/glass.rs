@@ -273,7 +273,7 @@ pub fn relax<const D: usize>(p: &Params) -> crate::error::Result<(Vec<Vector<D>>
         }
         let support: Vec<f64> = parts.h.iter().map(|h| M4::SUPPORT * h).collect();
         tree.restock(&parts.pos, &support);
-        force_loop(&scheme, &tree, &parts, &b, None, &mut acc);
+        force_loop(&scheme, &tree, &parts, &b, None, None, &mut acc);
         for (i, a) in acc.iter().enumerate() {
             scheme.finish_force(&mut parts, i, a);
         }

@@ -7,6 +7,7 @@
 //! `finish_force` hooks on data the scheme itself packed.
 
 pub mod images;
+pub mod record;
 
 use rayon::prelude::*;
 
@@ -21,6 +22,7 @@ use crate::particles::Particles;
 use crate::tree::Tree;
 
 use images::{Reflection, for_each_image};
+pub use record::NeighbourLists;
 
 /// Settings of the h-rho solve.
 #[derive(Clone, Copy, Debug)]
@@ -55,9 +57,15 @@ struct Candidates<const D: usize, P> {
     x: [Vec<f64>; D],
     support: Vec<f64>,
     data: Vec<P>,
+    /// Slot numbers, kept only when a pass records its neighbour lists (`NOT_REAL` for a
+    /// mirror image).
+    index: Vec<u32>,
     /// Scratch: squared distances from the particle being summed.
     r2: Vec<f64>,
 }
+
+/// The `Candidates::index` of a mirror image.
+const NOT_REAL: u32 = u32::MAX;
 
 impl<const D: usize, P: Copy> Candidates<D, P> {
     fn new() -> Self {
@@ -65,6 +73,7 @@ impl<const D: usize, P: Copy> Candidates<D, P> {
             x: std::array::from_fn(|_| Vec::new()),
             support: Vec::new(),
             data: Vec::new(),
+            index: Vec::new(),
             r2: Vec::new(),
         }
     }
@@ -75,6 +84,7 @@ impl<const D: usize, P: Copy> Candidates<D, P> {
         }
         self.support.clear();
         self.data.clear();
+        self.index.clear();
     }
 
     fn push(&mut self, pos: &Vector<D>, support: f64, data: P) {
@@ -614,9 +624,18 @@ pub fn force_loop<S: Hydrodynamics<D>, const D: usize>(
     parts: &Particles<D>,
     boundary: &Boundary<D>,
     active: Option<&[bool]>,
+    record: Option<&mut NeighbourLists>,
     out: &mut Vec<S::ForceAcc>,
 ) {
-    pair_loop::<S::Kernel, _, D>(&ForcePass(scheme), tree, parts, boundary, active, out);
+    pair_loop::<S::Kernel, _, D>(
+        &ForcePass(scheme),
+        tree,
+        parts,
+        boundary,
+        active,
+        record.map(|r| &*r),
+        out,
+    );
 }
 
 /// The scheme's gradient pass (`Hydrodynamics::gradient_pair`) over the same pairs as the
@@ -629,17 +648,27 @@ pub fn gradient_loop<S: Hydrodynamics<D>, const D: usize>(
     active: Option<&[bool]>,
     out: &mut Vec<S::GradientAcc>,
 ) {
-    pair_loop::<S::Kernel, _, D>(&GradientPass(scheme), tree, parts, boundary, active, out);
+    pair_loop::<S::Kernel, _, D>(
+        &GradientPass(scheme),
+        tree,
+        parts,
+        boundary,
+        active,
+        None,
+        out,
+    );
 }
 
 /// A pair pass over every pair with |r_ij| < max(support_i, support_j), the supports being
-/// `K::SUPPORT` h (see `force_loop`).
+/// `K::SUPPORT` h (see `force_loop`). With `record`, which must have been `start`ed, every
+/// summed particle's neighbours are also written to it.
 pub fn pair_loop<K: Kernel, P: PairPass<D>, const D: usize>(
     pass: &P,
     tree: &Tree<D>,
     parts: &Particles<D>,
     boundary: &Boundary<D>,
     active: Option<&[bool]>,
+    record: Option<&NeighbourLists>,
     out: &mut Vec<P::Acc>,
 ) {
     if active.is_none() {
@@ -678,6 +707,10 @@ pub fn pair_loop<K: Kernel, P: PairPass<D>, const D: usize>(
                         let xj =
                             unwrap_near(&refl.position(&parts.pos[j], boundary), &centre, boundary);
                         cands.push(&xj, support[j], packed);
+                        if record.is_some() {
+                            let real = refl.side == [0; D];
+                            cands.index.push(if real { j as u32 } else { NOT_REAL });
+                        }
                     },
                 );
             });
@@ -687,194 +720,108 @@ pub fn pair_loop<K: Kernel, P: PairPass<D>, const D: usize>(
             // gather.
             let gathered = cands.support.iter().fold(radius, |a, &b| a.max(b));
             let wrap = !images_are_local(boundary, &lo, &hi, gathered);
+            let mut lists = record.map(NeighbourLists::buffer);
+            let mut none = Vec::new();
             for (k, s) in node.range().enumerate() {
                 if !is_active(s) {
                     continue;
                 }
-                chunk[k] = if wrap {
-                    pair_sum::<P, D, true>(pass, parts, s, support[s], cands, boundary)
-                } else {
-                    pair_sum::<P, D, false>(pass, parts, s, support[s], cands, boundary)
+                let (si, b) = (support[s], boundary);
+                chunk[k] = match (wrap, lists.as_deref_mut()) {
+                    (true, Some(l)) => {
+                        pair_sum::<P, D, true, true>(pass, parts, s, si, cands, b, l)
+                    }
+                    (false, Some(l)) => {
+                        pair_sum::<P, D, false, true>(pass, parts, s, si, cands, b, l)
+                    }
+                    (true, None) => {
+                        pair_sum::<P, D, true, false>(pass, parts, s, si, cands, b, &mut none)
+                    }
+                    (false, None) => {
+                        pair_sum::<P, D, false, false>(pass, parts, s, si, cands, b, &mut none)
+                    }
                 };
             }
         });
 }
 
 /// The sum of a pass's pair terms on particle `s` from the gathered candidates: the pairs
-/// with r_ij < max(support_i, support_j).
+/// with r_ij < max(support_i, support_j). With `REC`, s's record (`record` module) is appended
+/// to `list`.
 #[inline(always)]
-fn pair_sum<P: PairPass<D>, const D: usize, const WRAP: bool>(
+fn pair_sum<P: PairPass<D>, const D: usize, const WRAP: bool, const REC: bool>(
     pass: &P,
     parts: &Particles<D>,
     s: usize,
     ri: f64,
     cands: &mut Candidates<D, P::Packed>,
     boundary: &Boundary<D>,
+    list: &mut Vec<u32>,
 ) -> P::Acc {
     let xi = parts.pos[s];
     let pi = pass.pack(parts, s);
     let mut acc = P::Acc::default();
     cands.distances2::<WRAP>(&xi, boundary);
     let ri2 = ri * ri;
+    let head = list.len() + 2;
+    if REC {
+        list.extend_from_slice(&[s as u32, 0]);
+    }
     for (j, &r2) in cands.r2.iter().enumerate() {
         let rj = cands.support[j];
-        if (r2 < ri2 || r2 < rj * rj) && r2 > 0.0 {
-            let dx = separation::<D, WRAP>(boundary, &xi, &cands.position(j));
-            pass.pair(&mut acc, &pi, &cands.data[j], dx, r2.sqrt());
+        if r2 < ri2 || r2 < rj * rj {
+            if REC {
+                let k = cands.index[j];
+                if k != NOT_REAL && k as usize != s {
+                    list.push(k);
+                }
+            }
+            if r2 > 0.0 {
+                let dx = separation::<D, WRAP>(boundary, &xi, &cands.position(j));
+                pass.pair(&mut acc, &pi, &cands.data[j], dx, r2.sqrt());
+            }
         }
+    }
+    if REC {
+        list[head - 1] = (list.len() - head) as u32;
     }
     acc
 }
 
-/// A neighbour exchange of small per-particle values (the timestep limiter's levels): for every
-/// particle i marked in `mask`, `gathered[i]` = the largest `values[j]` over its neighbours j
-/// (pairs with r_ij < max(support_i, support_j), minimum image, i itself included), and every
-/// such neighbour j gets `scattered[j]` = max(`scattered[j]`, `values[i]`). Unmarked slots of
-/// `gathered` and never-reached slots of `scattered` are 0. The maxima are order-independent, so
-/// the result does not depend on the thread schedule. Mirror images are not visited (a wall
-/// image's original is itself a neighbour unless it sits farther than a support from the wall).
-#[allow(clippy::too_many_arguments)]
-pub fn neighbour_max<const D: usize>(
+/// A pair pass that sums nothing, for `neighbour_lists`.
+struct ListsOnly;
+
+impl<const D: usize> PairPass<D> for ListsOnly {
+    type Packed = ();
+    type Acc = ();
+    #[inline(always)]
+    fn pack(&self, _: &Particles<D>, _: usize) {}
+    #[inline(always)]
+    fn reflect(&self, _: &mut (), _: usize) {}
+    #[inline(always)]
+    fn pair(&self, _: &mut (), _: &(), _: &(), _: Vector<D>, _: f64) {}
+}
+
+/// Records in `lists` (already `start`ed) the neighbours of every particle marked in `mask`,
+/// the pairs with r_ij < max(support_i, support_j), supports `K::SUPPORT` h: the same lists,
+/// bit for bit, that `force_loop` records with the same mask, tree and particles.
+pub fn neighbour_lists<K: Kernel, const D: usize>(
     tree: &Tree<D>,
-    pos: &[Vector<D>],
-    support: &[f64],
+    parts: &Particles<D>,
     boundary: &Boundary<D>,
     mask: &[bool],
-    values: &[u8],
-    gathered: &mut Vec<u8>,
-    scattered: &mut Vec<u8>,
+    lists: &NeighbourLists,
 ) {
-    use std::sync::atomic::{AtomicU8, Ordering};
-    let n = pos.len();
-    gathered.clear();
-    gathered.resize(n, 0);
-    let scatter: Vec<AtomicU8> = (0..n).map(|_| AtomicU8::new(0)).collect();
-    let period = Period::of(boundary);
-    leaf_chunks(tree, gathered)
-        .into_par_iter()
-        .with_min_len(COSTLY_ITEMS)
-        .filter(|(leaf, _)| tree.nodes[*leaf as usize].range().any(|s| mask[s]))
-        .for_each_init(LimiterCandidates::<D>::default, |c, (leaf, chunk)| {
-            let node = &tree.nodes[leaf as usize];
-            let (lo, hi) = active_box(node, pos, Some(mask));
-            let radius = node
-                .range()
-                .filter(|&s| mask[s])
-                .map(|s| support[s])
-                .fold(0.0, f64::max);
-            c.clear();
-            tree.for_each_near_box(&lo, &hi, radius, true, pos, support, boundary, |j| {
-                c.push(j, &pos[j], support[j], values[j])
-            });
-            // The leaf's own maxima per candidate first, then one atomic update per
-            // candidate rather than one per pair.
-            for (k, s) in node.range().enumerate() {
-                if mask[s] {
-                    chunk[k] = c.scan(&pos[s], support[s], values[s], &period);
-                }
-            }
-            for (&j, &b) in c.index.iter().zip(c.best.iter()) {
-                if b > scatter[j].load(Ordering::Relaxed) {
-                    scatter[j].fetch_max(b, Ordering::Relaxed);
-                }
-            }
-        });
-    scattered.clear();
-    scattered.extend(scatter.into_iter().map(AtomicU8::into_inner));
-}
-
-/// The periodic box lengths as `Boundary::separation` applies them (0: not periodic).
-#[derive(Clone, Copy)]
-struct Period<const D: usize> {
-    length: [f64; D],
-}
-
-impl<const D: usize> Period<D> {
-    fn of(b: &Boundary<D>) -> Self {
-        Self {
-            length: std::array::from_fn(|k| {
-                if b.is_periodic(k) {
-                    b.hi[k] - b.lo[k]
-                } else {
-                    0.0
-                }
-            }),
-        }
-    }
-}
-
-/// A leaf's candidates for `neighbour_max`, one contiguous array per coordinate so that the
-/// scan over them reads memory in order rather than through the candidates' indices, and the
-/// largest value each receives from the leaf.
-struct LimiterCandidates<const D: usize> {
-    index: Vec<usize>,
-    x: [Vec<f64>; D],
-    support: Vec<f64>,
-    value: Vec<u8>,
-    best: Vec<u8>,
-}
-
-impl<const D: usize> Default for LimiterCandidates<D> {
-    fn default() -> Self {
-        Self {
-            index: Vec::new(),
-            x: std::array::from_fn(|_| Vec::new()),
-            support: Vec::new(),
-            value: Vec::new(),
-            best: Vec::new(),
-        }
-    }
-}
-
-impl<const D: usize> LimiterCandidates<D> {
-    fn clear(&mut self) {
-        self.index.clear();
-        self.x.iter_mut().for_each(Vec::clear);
-        self.support.clear();
-        self.value.clear();
-        self.best.clear();
-    }
-
-    fn push(&mut self, j: usize, x: &Vector<D>, support: f64, value: u8) {
-        self.index.push(j);
-        for k in 0..D {
-            self.x[k].push(x[k]);
-        }
-        self.support.push(support);
-        self.value.push(value);
-        self.best.push(0);
-    }
-
-    /// The largest value over the candidates within max(support_i, support_j) of `xi` (the
-    /// minimum-image separation, with the same operations as `Boundary::separation`), each
-    /// of them recording `vi` in `best`.
-    #[inline(always)]
-    fn scan(&mut self, xi: &Vector<D>, si: f64, vi: u8, period: &Period<D>) -> u8 {
-        let n = self.index.len();
-        let mut g = vi;
-        let (support, value, best) = (&self.support[..n], &self.value[..n], &mut self.best[..n]);
-        for c in 0..n {
-            let mut r2 = 0.0;
-            for k in 0..D {
-                let l = period.length[k];
-                let mut d = xi[k] - self.x[k][c];
-                if l > 0.0 {
-                    if d > 0.5 * l {
-                        d -= l;
-                    } else if d < -0.5 * l {
-                        d += l;
-                    }
-                }
-                r2 += d * d;
-            }
-            let reach = si.max(support[c]);
-            if r2 < reach * reach {
-                g = g.max(value[c]);
-                best[c] = best[c].max(vi);
-            }
-        }
-        g
-    }
+    let mut out = Vec::<()>::new();
+    pair_loop::<K, _, D>(
+        &ListsOnly,
+        tree,
+        parts,
+        boundary,
+        Some(mask),
+        Some(lists),
+        &mut out,
+    );
 }
 
 /// The box the neighbours of a leaf are gathered around: the leaf's own bounding box, or with
@@ -939,17 +886,18 @@ mod tests {
     use crate::math::random::Random;
     use crate::tree::{TreeKind, build};
 
-    /// `neighbour_max` against the O(N^2) definition: random particles in a box periodic on
-    /// two axes and open on the third, supports from 0.02 to 0.2 of the box, random levels and
-    /// a random half of the particles marked, on each kind of tree.
+    /// The recorded neighbour lists against the O(N^2) definition: random particles in a box
+    /// periodic on one axis, mirror-walled on another (whose images must not be listed) and
+    /// open on the third, supports from 0.02 to 0.2 of the box and a random half of the
+    /// particles marked, on each kind of tree.
     #[test]
-    fn neighbour_max_matches_all_pairs() {
+    fn recorded_lists_match_all_pairs() {
         let boundary = Boundary::<3> {
             lo: Vector::zero(),
             hi: Vector::splat(1.0),
             kind: [
                 BoundaryKind::Periodic,
-                BoundaryKind::Periodic,
+                BoundaryKind::Mirror,
                 BoundaryKind::Open,
             ],
         };
@@ -960,38 +908,44 @@ mod tests {
                 .map(|_| Vector::from_slice(&[rng.uniform(), rng.uniform(), rng.uniform()]))
                 .collect();
             let (mut tree, perm) = build(kind, &raw, 16);
-            let pos: Vec<Vector<3>> = perm.iter().map(|&p| raw[p]).collect();
-            let support: Vec<f64> = (0..n).map(|_| rng.uniform_in(0.02, 0.2)).collect();
-            let values: Vec<u8> = (0..n).map(|_| (rng.next_u64() % 8) as u8).collect();
-            let mask: Vec<bool> = (0..n).map(|_| rng.next_u64() % 2 == 0).collect();
-            tree.restock(&pos, &support);
-            let (mut gathered, mut scattered) = (Vec::new(), Vec::new());
-            neighbour_max(
-                &tree,
-                &pos,
-                &support,
-                &boundary,
-                &mask,
-                &values,
-                &mut gathered,
-                &mut scattered,
-            );
-            let (mut want_g, mut want_s) = (vec![0u8; n], vec![0u8; n]);
-            for i in (0..n).filter(|&i| mask[i]) {
-                let mut g = 0;
-                for j in 0..n {
-                    let r2 = boundary.separation(&pos[i], &pos[j]).norm2();
-                    let reach = support[i].max(support[j]);
-                    if r2 < reach * reach {
-                        g = g.max(values[j]);
-                        want_s[j] = want_s[j].max(values[i]);
-                    }
-                }
-                want_g[i] = g;
+            let mut parts = Particles::<3>::with_capacity(n);
+            for (k, &p) in perm.iter().enumerate() {
+                let h = rng.uniform_in(0.01, 0.1);
+                parts.push(k as u64, 1.0, raw[p], Vector::zero(), 1.0, h);
             }
-            assert_eq!(gathered, want_g, "{kind:?}: gathered");
-            assert_eq!(scattered, want_s, "{kind:?}: scattered");
-            assert!(want_s.iter().filter(|&&v| v > 0).count() > n / 2);
+            let support: Vec<f64> = parts.h.iter().map(|h| 2.0 * h).collect();
+            let mask: Vec<bool> = (0..n).map(|_| rng.next_u64() % 2 == 0).collect();
+            tree.restock(&parts.pos, &support);
+            let mut lists = NeighbourLists::default();
+            lists.start((1, n));
+            neighbour_lists::<crate::kernel::M4, 3>(&tree, &parts, &boundary, &mask, &lists);
+            let mut got: Vec<Option<Vec<u32>>> = vec![None; n];
+            let mut pairs = 0;
+            assert!(
+                !lists.for_each((2, n), |_, _| ()),
+                "a stale stamp is refused"
+            );
+            assert!(lists.for_each((1, n), |i, nb| {
+                assert!(got[i].is_none(), "{kind:?}: particle {i} recorded twice");
+                let mut nb = nb.to_vec();
+                nb.sort_unstable();
+                pairs += nb.len();
+                got[i] = Some(nb);
+            }));
+            for i in 0..n {
+                let want = mask[i].then(|| {
+                    (0..n)
+                        .filter(|&j| {
+                            let r2 = boundary.separation(&parts.pos[i], &parts.pos[j]).norm2();
+                            let reach = support[i].max(support[j]);
+                            j != i && r2 < reach * reach
+                        })
+                        .map(|j| j as u32)
+                        .collect::<Vec<_>>()
+                });
+                assert_eq!(got[i], want, "{kind:?}: particle {i}");
+            }
+            assert!(pairs > 10 * n / 2, "{kind:?}: {pairs} pairs");
         }
     }
 }

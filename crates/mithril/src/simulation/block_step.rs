@@ -6,8 +6,7 @@ use rayon::prelude::*;
 use super::Simulation;
 use crate::error::{Error, Result};
 use crate::hydro::Hydrodynamics;
-use crate::kernel::Kernel;
-use crate::neighbours::neighbour_max;
+use crate::neighbours::{NeighbourLists, neighbour_lists};
 use crate::parallel::CHEAP_ITEMS;
 use crate::particles::FieldSet;
 use crate::time::block::{BlockState, BlockStep};
@@ -265,32 +264,50 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
     /// neighbour the largest starting level around it; then starting particles are pulled to
     /// within Δ of their neighbours and inactive particles more than Δ coarser than a starting
     /// neighbour are woken up, with the kick correction of the module doc.
+    ///
+    /// The starting particles are the ones the last force evaluation summed, at the positions
+    /// and smoothing lengths it saw, so the exchange reads the force loop's neighbour lists; only
+    /// when there are none for this layout and these particles (the first sub-step after a
+    /// restart) does it search the same pairs itself.
     fn limit_levels(&mut self, st: &mut BlockState) {
         let delta = self.params.time.level_difference_max.min(255) as u8;
-        let support: Vec<f64> = if S::ACTIVE {
-            self.parts
-                .h
-                .iter()
-                .map(|h| S::Kernel::SUPPORT * h)
-                .collect()
-        } else {
-            vec![0.0; self.parts.len()]
-        };
-        self.tree.restock(&self.parts.pos, &support);
+        let n = self.parts.len();
         let (mut gathered, mut scattered) = (
             std::mem::take(&mut st.gathered),
             std::mem::take(&mut st.scattered),
         );
-        neighbour_max(
-            &self.tree,
-            &self.parts.pos,
-            &support,
-            &self.boundary,
-            &st.starting,
-            &st.slots.level,
-            &mut gathered,
-            &mut scattered,
-        );
+        gathered.clear();
+        gathered.extend_from_slice(&st.slots.level);
+        scattered.clear();
+        scattered.resize(n, 0);
+        if S::ACTIVE {
+            let layout = self.layout();
+            let mut lists = std::mem::take(&mut self.force_neighbours);
+            if !lists_cover(&mut lists, layout, &st.starting) {
+                let support = self.supports();
+                self.tree.restock(&self.parts.pos, &support);
+                lists.start(layout);
+                neighbour_lists::<S::Kernel, D>(
+                    &self.tree,
+                    &self.parts,
+                    &self.boundary,
+                    &st.starting,
+                    &lists,
+                );
+            }
+            let level = &st.slots.level;
+            lists.for_each(layout, |i, near| {
+                let li = level[i];
+                let mut g = li;
+                for &j in near {
+                    let j = j as usize;
+                    g = g.max(level[j]);
+                    scattered[j] = scattered[j].max(li);
+                }
+                gathered[i] = g;
+            });
+            self.force_neighbours = lists;
+        }
         let evolve_u = self.evolves_energy();
         let b = self.boundary;
         for i in 0..self.parts.len() {
@@ -334,4 +351,14 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
 fn next_tick(st: &BlockState) -> (u64, f64) {
     let next = st.slots.t_end.iter().copied().min().unwrap_or(st.cycle_len);
     (next, (next - st.tick) as f64 * st.tick_dt)
+}
+
+/// Whether `lists` hold, at `layout`, the lists of exactly the particles marked in `mask`.
+fn lists_cover(lists: &mut NeighbourLists, layout: (u64, usize), mask: &[bool]) -> bool {
+    let (mut count, mut all_marked) = (0usize, true);
+    let valid = lists.for_each(layout, |i, _| {
+        count += 1;
+        all_marked &= mask[i];
+    });
+    valid && all_marked && count == mask.iter().filter(|&&m| m).count()
 }

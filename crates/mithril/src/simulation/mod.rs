@@ -130,6 +130,12 @@ pub struct Simulation<const D: usize, S: Hydrodynamics<D>> {
     /// The scheme's per-particle density weights (`Hydrodynamics::density_weight`), reused.
     density_weights: Vec<f64>,
     force_acc: Vec<S::ForceAcc>,
+    /// The force loop's neighbour lists under block timesteps with the limiter, which the
+    /// limiter reads at the start of the next sub-step instead of a neighbour search of its
+    /// own; stamped with `layout`.
+    pub(crate) force_neighbours: crate::neighbours::NeighbourLists,
+    /// Tree builds so far (each re-orders the slots), for `force_neighbours`' stamp.
+    tree_builds: u64,
     /// The gradient pass's per-particle sums (schemes with `GRADIENT_PASS`).
     gradient_acc: Vec<S::GradientAcc>,
     /// Half-step velocity and energy of the leapfrogs (v_n, u_n for DKD), per slot.
@@ -561,6 +567,8 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             density_sums: Vec::new(),
             density_weights: Vec::new(),
             force_acc: Vec::new(),
+            force_neighbours: Default::default(),
+            tree_builds: 0,
             gradient_acc: Vec::new(),
             half: Default::default(),
             acc_start: Vec::new(),
@@ -596,6 +604,12 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             .collect()
     }
 
+    /// What slot numbers refer to: the tree builds so far (each re-orders the slots) and the
+    /// particle number (removals change it).
+    pub(crate) fn layout(&self) -> (u64, usize) {
+        (self.tree_builds, self.parts.len())
+    }
+
     /// Builds the tree and re-orders the particles so its leaves are contiguous.
     pub fn rebuild_tree(&mut self) {
         let clock = Instant::now();
@@ -612,6 +626,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         }
         self.block.permute(&perm);
         self.tree = tree;
+        self.tree_builds += 1;
         let support = self.supports();
         self.tree.restock(&self.parts.pos, &support);
         self.timings.add(Phase::Tree, clock);
@@ -730,12 +745,19 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         }
         let clock = Instant::now();
         let mut acc = std::mem::take(&mut self.force_acc);
+        let record = self.params.time.block_levels > 1 && self.params.time.limiter;
+        if record {
+            self.force_neighbours.start(self.layout());
+        } else {
+            self.force_neighbours.invalidate();
+        }
         force_loop(
             &self.scheme,
             &self.tree,
             &self.parts,
             &self.boundary,
             active,
+            record.then_some(&mut self.force_neighbours),
             &mut acc,
         );
         for (i, a) in acc.iter().enumerate() {
@@ -1033,6 +1055,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         if removed.is_empty() {
             return;
         }
+        self.force_neighbours.invalidate();
         let half = FieldSet::<D>::len(&self.half) == n_before;
         let slots = FieldSet::<D>::len(&self.block.slots) == n_before;
         let mass_half = self.mass_half.len() == n_before;
