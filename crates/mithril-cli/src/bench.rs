@@ -13,8 +13,10 @@
 //! The block-timestep case runs the same Sedov blast with `time.block_levels = BLOCK_LEVELS`
 //! for `--block-cycles` whole cycles (every particle synchronised at the end of each), each
 //! cycle one round, and counts only the updates of active particles; all sub-step work (drift
-//! and prediction of every particle, tree re-stocking, the limiter's neighbour pass) is in the
-//! time. It also reports the mean fraction of particles active per sub-step. Both cases give
+//! and prediction of every particle, tree re-stocking, the limiter's level exchange) is in the
+//! time. It also reports the mean fraction of particles active per sub-step, and the rate of
+//! global steps from the state the cycles reached, so that the cost of an update on block
+//! steps is compared with that of a global-step update on the same flow. Both cases give
 //! the simulated time reached (from t = 0), so wall-clock per simulated time can be compared
 //! as well as updates/s.
 
@@ -134,6 +136,11 @@ pub struct BlockCase {
     /// Mean fraction of the particles active per sub-step.
     pub active_fraction: f64,
     pub time_reached: f64,
+    /// The fastest round of global steps from the state the cycles reached (the same flow).
+    pub global_same_flow: Round,
+    /// Cost of an active update on block steps over that of a global-step update on the same
+    /// flow (the global rate over the block rate, both best rounds).
+    pub cost_ratio: f64,
 }
 
 #[derive(Serialize)]
@@ -317,7 +324,7 @@ pub fn run(
         drop(sim);
         let _ = std::fs::remove_dir_all(&dir);
         if block_cycles > 0 {
-            run_block(n, block_cycles, report)?;
+            run_block(n, block_cycles, steps, repeats, report)?;
         }
     }
     Ok(())
@@ -326,8 +333,10 @@ pub fn run(
 /// Timestep levels of the block-timestep benchmark.
 const BLOCK_LEVELS: u32 = 8;
 
-/// The Sedov blast with block timesteps: `cycles` whole cycles, active updates only.
-fn run_block(n: usize, cycles: u64, report: &mut Report) -> Result<()> {
+/// The Sedov blast with block timesteps: `cycles` whole cycles, active updates only; then, for
+/// the cost of an update on the same flow, `repeats` rounds of `steps` global steps from the
+/// state the cycles reached.
+fn run_block(n: usize, cycles: u64, steps: u64, repeats: usize, report: &mut Report) -> Result<()> {
     let dir = std::env::temp_dir().join(format!("mithril-bench-sedov-block-{n}"));
     let levels = format!("time.block_levels={BLOCK_LEVELS}");
     let params = sedov_params(n, &dir.display().to_string(), &[levels])?;
@@ -365,6 +374,17 @@ fn run_block(n: usize, cycles: u64, report: &mut Report) -> Result<()> {
         100.0 * active_fraction
     );
     println!("  best cycle: {}", best.phases.line(best.seconds));
+    let same_flow = global_from(&sim, n, steps, repeats)?;
+    let global_best = fastest(&same_flow);
+    println!(
+        "  global steps from there ({repeats} x {steps}): {:.4e} updates/s/thread; an update costs {:.2}x as much on block steps",
+        global_best.updates_per_second_per_thread,
+        global_best.updates_per_second_per_thread / best.updates_per_second_per_thread
+    );
+    println!(
+        "  best global round: {}",
+        global_best.phases.line(global_best.seconds)
+    );
     report.block.push(BlockCase {
         case: format!("sedov_3d_{n}_block"),
         particles: sim.parts.len(),
@@ -375,10 +395,40 @@ fn run_block(n: usize, cycles: u64, report: &mut Report) -> Result<()> {
         substeps,
         active_fraction,
         time_reached: sim.time,
+        global_same_flow: global_best,
+        cost_ratio: global_best.updates_per_second_per_thread / best.updates_per_second_per_thread,
     });
     drop(sim);
     let _ = std::fs::remove_dir_all(&dir);
     Ok(())
+}
+
+/// `repeats` rounds of `steps` global steps on a copy of the particles of `block` (synchronised,
+/// at the end of a cycle), from its time.
+fn global_from<S: mithril::hydro::Hydrodynamics<3>>(
+    block: &Simulation<3, S>,
+    n: usize,
+    steps: u64,
+    repeats: usize,
+) -> Result<Vec<Round>> {
+    let dir = std::env::temp_dir().join(format!("mithril-bench-sedov-after-block-{n}"));
+    let begin = format!("simulation.t_begin={:e}", block.time);
+    let params = sedov_params(n, &dir.display().to_string(), &[begin])?;
+    let scheme = gradh_scheme::<M4>(&params);
+    let mut sim = Simulation::<3, _>::from_particles(params, scheme, block.parts.clone())?;
+    let mut rounds = Vec::with_capacity(repeats);
+    for _ in 0..repeats {
+        rounds.push(timed_round(&mut sim, |sim| {
+            for _ in 0..steps {
+                let dt = sim.timestep();
+                sim.advance(dt)?;
+            }
+            Ok(())
+        })?);
+    }
+    drop(sim);
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(rounds)
 }
 
 /// A Plummer sphere of `n` collisionless particles (scale radius 1, truncated at 10).
