@@ -62,6 +62,8 @@ struct Candidates<const D: usize, P> {
     index: Vec<u32>,
     /// Scratch: squared distances from the particle being summed.
     r2: Vec<f64>,
+    /// Scratch: the candidates that are neighbours of the particle being summed.
+    hits: Vec<u32>,
 }
 
 /// The `Candidates::index` of a mirror image.
@@ -75,6 +77,7 @@ impl<const D: usize, P: Copy> Candidates<D, P> {
             data: Vec::new(),
             index: Vec::new(),
             r2: Vec::new(),
+            hits: Vec::new(),
         }
     }
 
@@ -372,18 +375,26 @@ fn solve_h<K: Kernel, const D: usize, const WRAP: bool>(
     local.clear();
     let r2max = radius * radius;
     cands.distances2::<WRAP>(&xi, boundary);
+    // Those within the radius first, without a branch per candidate (as in `pair_sum`).
+    let n = cands.r2.len();
+    cands.hits.resize(n, 0);
+    let mut hits = 0;
     for (j, &r2) in cands.r2.iter().enumerate() {
-        if r2 < r2max {
-            let c = &cands.data[j];
-            let dx = separation::<D, WRAP>(boundary, &xi, &cands.position(j));
-            let r = r2.sqrt();
-            let vdot = if r > 0.0 {
-                (c.vel - vi).dot(&dx) / r
-            } else {
-                0.0
-            };
-            local.push((r, c.mass, vdot, c.weight));
-        }
+        cands.hits[hits] = j as u32;
+        hits += usize::from(r2 < r2max);
+    }
+    for &j in &cands.hits[..hits] {
+        let j = j as usize;
+        let r2 = cands.r2[j];
+        let c = &cands.data[j];
+        let dx = separation::<D, WRAP>(boundary, &xi, &cands.position(j));
+        let r = r2.sqrt();
+        let vdot = if r > 0.0 {
+            (c.vel - vi).dot(&dx) / r
+        } else {
+            0.0
+        };
+        local.push((r, c.mass, vdot, c.weight));
     }
     let dim = D as f64;
     let eta_d = settings.eta.powi(D as i32);
@@ -767,19 +778,27 @@ fn pair_sum<P: PairPass<D>, const D: usize, const WRAP: bool, const REC: bool>(
     if REC {
         list.extend_from_slice(&[s as u32, 0]);
     }
-    for (j, &r2) in cands.r2.iter().enumerate() {
-        let rj = cands.support[j];
-        if r2 < ri2 || r2 < rj * rj {
-            if REC {
-                let k = cands.index[j];
-                if k != NOT_REAL && k as usize != s {
-                    list.push(k);
-                }
+    // The neighbours first, without a branch per candidate (most candidates are not
+    // neighbours, and which are is hard to predict), then the pair terms over them alone.
+    let n = cands.r2.len();
+    cands.hits.resize(n, 0);
+    let mut hits = 0;
+    for (j, (&r2, &rj)) in cands.r2.iter().zip(&cands.support[..n]).enumerate() {
+        cands.hits[hits] = j as u32;
+        hits += usize::from((r2 < ri2) | (r2 < rj * rj));
+    }
+    for &j in &cands.hits[..hits] {
+        let j = j as usize;
+        let r2 = cands.r2[j];
+        if REC {
+            let k = cands.index[j];
+            if k != NOT_REAL && k as usize != s {
+                list.push(k);
             }
-            if r2 > 0.0 {
-                let dx = separation::<D, WRAP>(boundary, &xi, &cands.position(j));
-                pass.pair(&mut acc, &pi, &cands.data[j], dx, r2.sqrt());
-            }
+        }
+        if r2 > 0.0 {
+            let dx = separation::<D, WRAP>(boundary, &xi, &cands.position(j));
+            pass.pair(&mut acc, &pi, &cands.data[j], dx, r2.sqrt());
         }
     }
     if REC {
