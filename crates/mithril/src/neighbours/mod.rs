@@ -111,24 +111,26 @@ impl<const D: usize, P: Copy> Candidates<D, P> {
     #[inline(always)]
     fn distances2<const WRAP: bool>(&mut self, xi: &Vector<D>, b: &Boundary<D>) {
         let n = self.len();
-        self.r2.clear();
+        // Resized, not cleared: the first axis overwrites every entry (0 + d^2 = d^2 exactly),
+        // so only a growing buffer is zeroed.
         self.r2.resize(n, 0.0);
         for k in 0..D {
             let xk = &self.x[k][..n];
             let r2 = &mut self.r2[..n];
             let c = xi[k];
+            let first = k == 0;
             if WRAP && b.is_periodic(k) {
                 let l = b.hi[k] - b.lo[k];
                 let linv = 1.0 / l;
                 for (r2, x) in r2.iter_mut().zip(xk) {
                     let d = c - x;
                     let d = d - l * (d * linv).round();
-                    *r2 += d * d;
+                    *r2 = if first { d * d } else { *r2 + d * d };
                 }
             } else {
                 for (r2, x) in r2.iter_mut().zip(xk) {
                     let d = c - x;
-                    *r2 += d * d;
+                    *r2 = if first { d * d } else { *r2 + d * d };
                 }
             }
         }
