@@ -43,7 +43,8 @@ impl NeighbourLists {
     }
 
     /// The buffer of the calling worker thread, locked (each thread only ever locks its own,
-    /// so the lock is never contended).
+    /// so the lock is never contended). The holder must not wait on other rayon work while it
+    /// holds the guard: a job stolen meanwhile on the same thread would lock it again.
     pub(crate) fn buffer(&self) -> std::sync::MutexGuard<'_, Vec<u32>> {
         let t = rayon::current_thread_index().unwrap_or(0) % self.buffers.len();
         self.buffers[t].lock().unwrap_or_else(|e| e.into_inner())
