@@ -232,6 +232,25 @@ fn timed_round<S: mithril::hydro::Hydrodynamics<3>>(
     })
 }
 
+/// `repeats` timed rounds of `steps` global steps each.
+fn global_rounds<S: mithril::hydro::Hydrodynamics<3>>(
+    sim: &mut Simulation<3, S>,
+    steps: u64,
+    repeats: usize,
+) -> Result<Vec<Round>> {
+    (0..repeats)
+        .map(|_| {
+            timed_round(sim, |sim| {
+                for _ in 0..steps {
+                    let dt = sim.timestep();
+                    sim.advance(dt)?;
+                }
+                Ok(())
+            })
+        })
+        .collect()
+}
+
 /// The fastest round (most updates per second).
 fn fastest(rounds: &[Round]) -> Round {
     *rounds
@@ -288,16 +307,7 @@ pub fn run(
         let params = sedov_params(n, &dir.display().to_string(), &[])?;
         let scheme = gradh_scheme::<M4>(&params);
         let mut sim = Simulation::<3, _>::new(params, scheme)?;
-        let mut rounds = Vec::with_capacity(repeats);
-        for _ in 0..repeats {
-            rounds.push(timed_round(&mut sim, |sim| {
-                for _ in 0..steps {
-                    let dt = sim.timestep();
-                    sim.advance(dt)?;
-                }
-                Ok(())
-            })?);
-        }
+        let rounds = global_rounds(&mut sim, steps, repeats)?;
         let best = fastest(&rounds);
         let med = median_rate(&rounds);
         println!(
@@ -416,16 +426,7 @@ fn global_from<S: mithril::hydro::Hydrodynamics<3>>(
     let params = sedov_params(n, &dir.display().to_string(), &[begin])?;
     let scheme = gradh_scheme::<M4>(&params);
     let mut sim = Simulation::<3, _>::from_particles(params, scheme, block.parts.clone())?;
-    let mut rounds = Vec::with_capacity(repeats);
-    for _ in 0..repeats {
-        rounds.push(timed_round(&mut sim, |sim| {
-            for _ in 0..steps {
-                let dt = sim.timestep();
-                sim.advance(dt)?;
-            }
-            Ok(())
-        })?);
-    }
+    let rounds = global_rounds(&mut sim, steps, repeats)?;
     drop(sim);
     let _ = std::fs::remove_dir_all(&dir);
     Ok(rounds)
