@@ -187,20 +187,20 @@ fn tree_force_accuracy_plummer_1e5() {
     sweep(100_000);
 }
 
-/// Periodic gravity: the tree (minimum-image multipoles plus the Ewald correction expanded
-/// about correction cells) against direct summation with the exact per-pair Ewald
-/// correction, on a clustered distribution in a periodic unit cube; and a uniform lattice
-/// feels no force.
-#[test]
-fn periodic_tree_matches_periodic_direct() {
+/// The unit cube, periodic on every axis.
+fn unit_periodic_box() -> Boundary<3> {
     use mithril::boundary::BoundaryKind;
-    let n = 4096;
     let mut b = Boundary::<3>::open();
     b.lo = Vector([0.0; 3]);
     b.hi = Vector([1.0; 3]);
     b.kind = [BoundaryKind::Periodic; 3];
-    // A Gaussian clump on a uniform background, wrapped into the box.
-    let mut s = 7u64;
+    b
+}
+
+/// Half the particles uniform in the unit cube, half in a Gaussian clump (sigma 0.08 about
+/// (0.3, 0.6, 0.5)) wrapped into it; equal masses summing to 1.
+fn clumped_box(n: usize, seed: u64) -> Particles<3> {
+    let mut s = seed;
     let mut next = || {
         s = s
             .wrapping_mul(6364136223846793005)
@@ -223,6 +223,18 @@ fn periodic_tree_matches_periodic_direct() {
         };
         parts.push(i as u64, 1.0 / n as f64, pos, Vector::zero(), 0.0, 0.0);
     }
+    parts
+}
+
+/// Periodic gravity: the tree (minimum-image multipoles plus the Ewald correction expanded
+/// about correction cells) against direct summation with the exact per-pair Ewald
+/// correction, on a clustered distribution in a periodic unit cube; and a uniform lattice
+/// feels no force.
+#[test]
+fn periodic_tree_matches_periodic_direct() {
+    let n = 4096;
+    let b = unit_periodic_box();
+    let mut parts = clumped_box(n, 7);
     let (mut tree, perm) = tree::build(TreeKind::Kd, &parts.pos, 16);
     parts.permute(&perm);
     tree.restock(&parts.pos, &vec![0.0; n]);
@@ -286,6 +298,76 @@ fn periodic_tree_matches_periodic_direct() {
         wrong > n / 4,
         "an open-box evaluation should miss the periodic force"
     );
+}
+
+/// Periodic gravity at a resolution where the Ewald correction comes from the target groups'
+/// local expansions (leaves and nodes smaller than L/20): N = 65536 on the clumped
+/// distribution, against direct summation with the table's Ewald correction per pair at a
+/// sample of 400 particles. The quadrupole and octupole bounds are those of the N = 4096 test,
+/// where leaves are too large for the expansion and each particle sums the cells itself.
+/// Measured: quadrupole p99 5.7e-4, octupole 1.3e-4 (5.55e-4 and 1.30e-4 with per-particle
+/// correction sums, 3.3-3.8x slower). Long tier, about 2 minutes on two threads:
+/// `cargo test --release -- --ignored periodic_tree_with`.
+#[test]
+#[ignore = "long tier: N = 65536 periodic gravity, about 2 minutes"]
+fn periodic_tree_with_expanded_correction_matches_sampled_direct_sum() {
+    use mithril::gravity::ewald::Ewald;
+    let n = 65536;
+    let b = unit_periodic_box();
+    let mut parts = clumped_box(n, 11);
+    let (mut tree, perm) = tree::build(TreeKind::Kd, &parts.pos, 16);
+    parts.permute(&perm);
+    tree.restock(&parts.pos, &vec![0.0; n]);
+    let sample: Vec<usize> = (0..400).map(|k| (k * 7919 * 13) % n).collect();
+    let ewald = Ewald::new(1.0, 1);
+    let reference: Vec<Vector<3>> = sample
+        .iter()
+        .map(|&i| {
+            let xi = parts.pos[i];
+            let mut acc = Vector::<3>::zero();
+            for j in 0..n {
+                if j == i {
+                    continue;
+                }
+                let dx = ewald.wrap(xi - parts.pos[j]);
+                let r2 = dx.norm2() + EPS * EPS;
+                let t = ewald.eval(dx);
+                acc -= (dx / (r2 * r2.sqrt()) + Vector(t.d1)) * parts.mass[j];
+            }
+            acc
+        })
+        .collect();
+    for (order, bound) in [(Order::Quadrupole, 1e-3), (Order::Octupole, 2.5e-4)] {
+        let mut p = parts.clone();
+        let mut g = Gravity::new(
+            Params {
+                enabled: true,
+                multipole: order,
+                theta: 0.4,
+                ..Params::default()
+            },
+            PlummerLaw { eps2: EPS * EPS },
+        );
+        let stats = g.compute(&tree, &mut p, &b);
+        let mut err: Vec<f64> = sample
+            .iter()
+            .zip(&reference)
+            .map(|(&i, r)| (p.acc[i] - *r).norm() / r.norm())
+            .collect();
+        err.sort_by(f64::total_cmp);
+        let (med, p99) = (err[err.len() / 2], err[err.len() * 99 / 100]);
+        println!(
+            "periodic {order:?}, N = {n}: median {med:.2e}, p99 {p99:.2e}; Ewald {:.3} s of \
+             walk {:.3} s, {} of {n} particles from group expansions",
+            stats.seconds_ewald, stats.seconds_walk, stats.ewald_expanded
+        );
+        assert!(p99 < bound, "{order:?}: p99 {p99:.3e} >= {bound:e}");
+        assert!(
+            stats.ewald_expanded as usize > n / 2,
+            "only {} particles took the expansion",
+            stats.ewald_expanded
+        );
+    }
 }
 
 /// Newton's third law: direct summation conserves momentum to round-off (sum_i m_i a_i = 0);

@@ -90,8 +90,9 @@ use crate::math::Vector;
 /// 1e-12; the literature value is 2.8372975.
 pub const CUBE_CHI0: f64 = 2.837_297_479_48;
 
-/// Highest derivative order [`Ewald::eval`] can return.
-pub const MAX_ORDER: usize = 4;
+/// Highest derivative order a table can return: [`Ewald::eval_all`] up to this order,
+/// [`Ewald::eval`] (whose [`EwaldTerms`] stop at the fourth derivative) up to 4.
+pub const MAX_ORDER: usize = 5;
 
 /// Highest Taylor degree of the interpolation.
 pub const MAX_TAYLOR: usize = 4;
@@ -116,12 +117,12 @@ const ALPHA_EXACT: f64 = 2.0;
 const SPLIT_CUT: f64 = 6.5;
 
 /// Number of symmetric components of all orders 0..=m.
-const fn n_upto(m: usize) -> usize {
+pub(crate) const fn n_upto(m: usize) -> usize {
     (m + 1) * (m + 2) * (m + 3) / 6
 }
 
 /// Offset of order m in a list of all orders (the components of orders below m).
-const fn order_offset(m: usize) -> usize {
+pub(crate) const fn order_offset(m: usize) -> usize {
     m * (m + 1) * (m + 2) / 6
 }
 
@@ -131,12 +132,12 @@ const fn sym_pos(b: usize, c: usize) -> usize {
 }
 
 /// Position in a list of all orders of the component d^(a+b+c) / dx^a dy^b dz^c.
-const fn comp(a: usize, b: usize, c: usize) -> usize {
+pub(crate) const fn comp(a: usize, b: usize, c: usize) -> usize {
     order_offset(a + b + c) + sym_pos(b, c)
 }
 
 /// The exponents [a, b, c] of the order-m components, in storage order.
-fn exponents(m: usize) -> impl Iterator<Item = [usize; 3]> {
+pub(crate) fn exponents(m: usize) -> impl Iterator<Item = [usize; 3]> {
     (0..=m).flat_map(move |p| (0..=p).map(move |c| [m - p, p - c, c]))
 }
 
@@ -606,9 +607,42 @@ impl Ewald {
         (row, mono, neg)
     }
 
-    /// chi and its derivatives up to `max_order` at separation `dx` (target minus source),
-    /// interpolated from the table.
+    /// chi and its derivatives up to `max_order` (at most 4) at separation `dx` (target minus
+    /// source), interpolated from the table.
     pub fn eval(&self, dx: Vector<3>) -> EwaldTerms {
+        self.eval_upto(dx, self.max_order.min(4))
+    }
+
+    /// As [`Ewald::eval`], computing only the orders up to `m` (at most `max_order` and 4);
+    /// higher orders are zero. The same sums as [`Ewald::eval_all`], restricted.
+    pub fn eval_upto(&self, dx: Vector<3>, m: usize) -> EwaldTerms {
+        assert!(
+            m <= self.max_order.min(4),
+            "order {m} above the table's {}",
+            self.max_order
+        );
+        let (row, mono, neg) = self.locate(dx);
+        let mono = &mono[..self.nmono];
+        let mut out = [0.0; n_upto(4)];
+        match m {
+            0 | 1 => self.sums::<{ n_upto(1) }>(row, mono, &mut out),
+            2 => self.sums::<{ n_upto(2) }>(row, mono, &mut out),
+            3 => self.sums::<{ n_upto(3) }>(row, mono, &mut out),
+            _ => self.sums::<{ n_upto(4) }>(row, mono, &mut out),
+        }
+        let n = n_upto(m.max(1));
+        for (o, &par) in out[..n].iter_mut().zip(&self.parity) {
+            if (par & neg).count_ones() % 2 == 1 {
+                *o = -*o;
+            }
+        }
+        EwaldTerms::from_components(&out[..n])
+    }
+
+    /// chi and all its derivatives of orders 0..=`max_order` at `dx`, in storage order (order
+    /// m from [`order_offset`]`(m)`, component d^(a+b+c)/dx^a dy^b dz^c at [`comp`]`(a, b, c)`);
+    /// higher entries are zero. What local (Taylor) expansions about a target centre need.
+    pub fn eval_all(&self, dx: Vector<3>) -> [f64; n_upto(MAX_ORDER)] {
         let (row, mono, neg) = self.locate(dx);
         let mono = &mono[..self.nmono];
         let mut out = [0.0; n_upto(MAX_ORDER)];
@@ -616,17 +650,17 @@ impl Ewald {
             1 => self.sums::<{ n_upto(1) }>(row, mono, &mut out),
             2 => self.sums::<{ n_upto(2) }>(row, mono, &mut out),
             3 => self.sums::<{ n_upto(3) }>(row, mono, &mut out),
-            _ => self.sums::<{ n_upto(4) }>(row, mono, &mut out),
+            4 => self.sums::<{ n_upto(4) }>(row, mono, &mut out),
+            _ => self.sums::<{ n_upto(5) }>(row, mono, &mut out),
         }
         // Reflection into the first octant flips the sign of a component with an odd number of
         // indices along an odd number of the reflected axes.
-        let out = &mut out[..self.parity.len()];
         for (o, &par) in out.iter_mut().zip(&self.parity) {
             if (par & neg).count_ones() % 2 == 1 {
                 *o = -*o;
             }
         }
-        EwaldTerms::from_components(out)
+        out
     }
 
     /// chi and its gradient only, (chi, d chi / d dx), at `dx`: what a point mass needs, the
@@ -1146,6 +1180,41 @@ mod tests {
                 scale[m]
             );
         }
+    }
+
+    /// Every order of `eval_all` on the highest-order table against the direct sums, within
+    /// the interpolation's error model (order 5: 9.8e-5 of its largest magnitude).
+    #[test]
+    fn all_orders_match_direct_sums() {
+        let ewald = Ewald::new(1.0, MAX_ORDER);
+        let mut rng = Rng(19);
+        let mut points = vec![Vector([0.5, 0.0, 0.0]), Vector([0.5, 0.5, -0.5])];
+        points.extend((0..300).map(|_| rng.cube(0.5)));
+        let mut scale = [0.0f64; MAX_ORDER + 1];
+        let mut err = [0.0f64; MAX_ORDER + 1];
+        for p in points {
+            let got = ewald.eval_all(p);
+            let want = direct_sums(p.0, 1.0, ALPHA_EXACT, MAX_ORDER);
+            for m in 0..=MAX_ORDER {
+                for c in order_offset(m)..order_offset(m + 1) {
+                    scale[m] = scale[m].max(want[c].abs());
+                    err[m] = err[m].max((got[c] - want[c]).abs());
+                }
+            }
+        }
+        for m in 0..=MAX_ORDER {
+            let tol = model_error(&ewald, m);
+            assert!(
+                err[m] < tol * scale[m],
+                "order {m}: error {:e} of {:e}, model {tol:e}",
+                err[m],
+                scale[m]
+            );
+        }
+        // `eval` is the same sum restricted to the orders EwaldTerms holds.
+        let dx = Vector([0.21, -0.4, 0.05]);
+        let (all, t) = (ewald.eval_all(dx), ewald.eval(dx));
+        assert_eq!(all_components(&t), all[..n_upto(4)].to_vec());
     }
 
     /// The point-mass evaluation is the full one's first four outputs, to the last bit, in

@@ -9,6 +9,7 @@
 pub mod ewald;
 pub mod external_field;
 pub mod fields;
+pub mod local;
 pub mod mac;
 pub mod module;
 pub mod multipole;

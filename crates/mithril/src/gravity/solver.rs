@@ -11,6 +11,7 @@ use rayon::prelude::*;
 
 use super::Params;
 use super::ewald::{Ewald, EwaldTerms};
+use super::local::{LocalPlan, N_COMP};
 use super::mac::Criterion;
 use super::multipole::{Moments, Order, field};
 use super::softening::KernelGravity;
@@ -211,6 +212,9 @@ pub struct Stats {
     pub seconds_moments: f64,
     pub seconds_walk: f64,
     pub seconds_ewald: f64,
+    /// Target particles whose Ewald correction came from their group's local expansion (the
+    /// rest, in leaves too large for one, summed the correction cells themselves).
+    pub ewald_expanded: u64,
 }
 
 impl Stats {
@@ -227,8 +231,10 @@ pub struct Gravity<L: PairLaw> {
     /// What the walk reads of each node, packed in tree order (see `WalkCell`).
     cells: Vec<WalkCell>,
     sources: Vec<Source>,
-    /// Ewald correction table, built on the first evaluation in a periodic cube.
+    /// Ewald correction table, built on the first evaluation in a periodic cube, and the plan
+    /// of its local expansions.
     ewald: Option<Ewald>,
+    ewald_plan: Option<LocalPlan>,
 }
 
 /// Correction cells of the Ewald sum: a cell is used whole when its extent b_max is below
@@ -236,6 +242,11 @@ pub struct Gravity<L: PairLaw> {
 /// nearest singularity of the correction chi (the nearest non-primary image). The relative
 /// truncation error of an order-p cell is then at most about 0.1^(p+1).
 const EWALD_CELL: f64 = 0.1;
+
+/// Target groups of the Ewald correction's local expansion: nodes whose half-diagonal is below
+/// this fraction of L (leaves otherwise). The expansion's truncation in the target offset then
+/// errs by about (2 EWALD_GROUP)^(K+1) of the correction.
+const EWALD_GROUP: f64 = 0.07;
 
 fn pad<const D: usize>(v: &Vector<D>) -> Vector<3> {
     Vector(v.to_3d())
@@ -250,6 +261,7 @@ impl<L: PairLaw> Gravity<L> {
             cells: Vec::new(),
             sources: Vec::new(),
             ewald: None,
+            ewald_plan: None,
         }
     }
 
@@ -322,10 +334,13 @@ impl<L: PairLaw> Gravity<L> {
         let mut out = vec![(Vector::<3>::zero(), 0.0); n];
         let periodic = periodic_cube(boundary);
         if let Some(l) = periodic {
+            // The local expansion of the correction about target groups keeps the source
+            // orders and two further orders in the target offset (local.rs): derivatives of
+            // chi to 2, 4 and 5.
             let order = match self.params.multipole {
-                Order::Monopole => 1,
-                Order::Quadrupole => 3,
-                Order::Octupole => 4,
+                Order::Monopole => 2,
+                Order::Quadrupole => 4,
+                Order::Octupole => 5,
             };
             let order = if self.params.method == super::Method::Direct {
                 1
@@ -338,6 +353,7 @@ impl<L: PairLaw> Gravity<L> {
                 .is_none_or(|e| e.box_len() != l || e.max_order() != order)
             {
                 self.ewald = Some(Ewald::new(l, order));
+                self.ewald_plan = Some(LocalPlan::new(order, self.params.multipole));
             }
         }
         let stats = match self.params.method {
@@ -349,7 +365,7 @@ impl<L: PairLaw> Gravity<L> {
                 let mut stats = self.walk(tree, parts, boundary, active, &mut out);
                 let t2 = std::time::Instant::now();
                 if periodic.is_some() {
-                    self.ewald_correction(tree, boundary, active, &mut out);
+                    stats.ewald_expanded = self.ewald_correction(tree, boundary, active, &mut out);
                 }
                 stats.seconds_moments = (t1 - t0).as_secs_f64();
                 stats.seconds_walk = (t2 - t1).as_secs_f64();
@@ -444,84 +460,186 @@ impl<L: PairLaw> Gravity<L> {
     ///   a = -[M d1 + 1/2 Q_jk d3_ijk - 1/6 O_jkl d4_ijkl],
     ///   phi = M chi + 1/2 Q_jk d2_jk - 1/6 O_jkl d3_jkl.
     /// Correction cells are the largest nodes with b_max < EWALD_CELL L/2 (leaves otherwise).
+    ///
+    /// chi is smooth on the scale of the box, so the cells' sum is expanded once about each
+    /// target group's centre (`local.rs`, order K = the table's `max_order`): one table
+    /// evaluation per group and cell instead of one per particle and cell. Target groups are
+    /// the largest nodes whose half-diagonal is below EWALD_GROUP L; a leaf larger than that
+    /// has its particles sum the cells one by one. Returns the number of particles served by
+    /// an expansion.
     fn ewald_correction<const D: usize>(
         &self,
         tree: &Tree<D>,
         boundary: &Boundary<D>,
         active: Option<&[bool]>,
         out: &mut [(Vector<3>, f64)],
-    ) {
+    ) -> u64 {
         let is_active = |s: usize| active.is_none_or(|m| m[s]);
-        let Some(ewald) = self.ewald.as_ref() else {
-            return;
+        let (Some(ewald), Some(plan)) = (self.ewald.as_ref(), self.ewald_plan.as_ref()) else {
+            return 0;
         };
-        let limit = EWALD_CELL * 0.5 * ewald.box_len();
-        let order = self.params.multipole;
-        let mut chunks = Vec::with_capacity(tree.leaves.len());
+        let group_limit = EWALD_GROUP * ewald.box_len();
+        let mut groups = Vec::new();
         let mut rest = out;
-        for &leaf in &tree.leaves {
-            let (head, tail) = rest.split_at_mut(tree.nodes[leaf as usize].count as usize);
-            chunks.push((leaf, head));
-            rest = tail;
+        let mut k = 0u32;
+        while k != NONE {
+            let node = &tree.nodes[k as usize];
+            let half_diagonal = 0.5 * (node.hi - node.lo).norm();
+            if node.is_leaf() || half_diagonal <= group_limit {
+                let (head, tail) = rest.split_at_mut(node.count as usize);
+                groups.push((k, head));
+                rest = tail;
+                k = node.next;
+            } else {
+                k = node.first_child;
+            }
         }
-        chunks
+        groups
             .into_par_iter()
             .with_min_len(COSTLY_ITEMS)
-            .filter(|(leaf, _)| tree.nodes[*leaf as usize].range().any(is_active))
-            .for_each_init(
-                || (Vec::<u32>::new(), Vec::<(Vector<3>, f64)>::new()),
-                |(cells, points), (leaf, chunk)| {
-                    let group = &tree.nodes[leaf as usize];
-                    // Correction cells for this group: compact (b_max < limit) and not
-                    // straddling the minimum-image faces seen from the group, so that the cell's
-                    // centre-of-mass image is every member's minimum image, as in the Newtonian
-                    // part. Point masses (particles of opened leaves, cells of coincident ones)
-                    // go to their own short list: their higher moments vanish, so chi and its
-                    // gradient suffice.
-                    cells.clear();
-                    points.clear();
-                    let mut k = 0u32;
-                    while k != NONE {
-                        let node = &tree.nodes[k as usize];
+            .filter(|(g, _)| tree.nodes[*g as usize].range().any(is_active))
+            .map_init(EwaldSources::default, |src, (g, chunk)| {
+                let group = &tree.nodes[g as usize];
+                let lo = pad(&group.lo);
+                let hi = pad(&group.hi);
+                self.ewald_sources(tree, &lo, &hi, boundary, ewald.box_len(), src);
+                let expand = 0.5 * (hi - lo).norm() <= group_limit;
+                let centre = (lo + hi) * 0.5;
+                let mut c = [0.0; N_COMP];
+                if expand {
+                    for &(x, m) in src.points.iter() {
+                        let d = ewald.eval_all(ewald.wrap(min_image(centre - x, boundary)));
+                        plan.add_point(&mut c, m, &d);
+                    }
+                    for &k in src.cells.iter() {
                         let mo = &self.moments[k as usize];
-                        if mo.b_max < limit && !straddles(group, node, boundary) {
-                            if mo.b_max == 0.0 {
-                                points.push((mo.com, mo.mass));
-                            } else {
-                                cells.push(k);
-                            }
-                            k = node.next;
-                        } else if node.is_leaf() {
-                            points
-                                .extend(self.sources[node.range()].iter().map(|s| (s.pos, s.mass)));
-                            k = node.next;
-                        } else {
-                            k = node.first_child;
-                        }
+                        let d = ewald.eval_all(ewald.wrap(min_image(centre - mo.com, boundary)));
+                        plan.add(&mut c, &LocalPlan::weights(mo, self.params.multipole), &d);
                     }
-                    for (o, s) in chunk.iter_mut().zip(group.range()) {
-                        if !is_active(s) {
-                            continue;
-                        }
-                        let xi = self.sources[s].pos;
-                        let (mut acc, mut pot) = (Vector::<3>::zero(), 0.0);
-                        for &(x, m) in points.iter() {
-                            let (phi, d1) = ewald.eval_monopole(min_image(xi - x, boundary));
-                            acc -= Vector(d1) * m;
-                            pot += m * phi;
-                        }
-                        for &k in cells.iter() {
-                            let mo = &self.moments[k as usize];
-                            let dx = ewald.wrap(min_image(xi - mo.com, boundary));
-                            let (a, p) = ewald_cell(mo, &ewald.eval(dx), order);
-                            acc += a;
-                            pot += p;
-                        }
-                        o.0 += acc;
-                        o.1 += pot;
+                } else {
+                    // Each particle sums the group's cells and points itself.
+                    src.near.append(&mut src.cells);
+                    src.exact.append(&mut src.points);
+                }
+                let mut expanded = 0u64;
+                for (o, s) in chunk.iter_mut().zip(group.range()) {
+                    if !is_active(s) {
+                        continue;
                     }
-                },
-            );
+                    let xi = self.sources[s].pos;
+                    let (mut acc, mut pot) = if expand {
+                        expanded += 1;
+                        plan.field(&c, xi - centre)
+                    } else {
+                        (Vector::<3>::zero(), 0.0)
+                    };
+                    let (a, p) = self.ewald_at(tree, ewald, &xi, boundary, src);
+                    acc += a;
+                    pot += p;
+                    o.0 += acc;
+                    o.1 += pot;
+                }
+                expanded
+            })
+            .sum()
+    }
+
+    /// The Ewald correction sources of a target box [lo, hi]: compact cells (b_max <
+    /// EWALD_CELL L/2) that do not straddle the minimum-image faces seen from the box, so that
+    /// the cell's centre-of-mass image is every member's minimum image, as in the Newtonian
+    /// part (`cells`, or `points` for a cell of coincident particles); compact cells that do
+    /// straddle (`near`, summed per particle, which is a box of zero extent); and the
+    /// particles of larger leaves (`points`, or `exact` per particle if they straddle).
+    fn ewald_sources<const D: usize>(
+        &self,
+        tree: &Tree<D>,
+        lo: &Vector<3>,
+        hi: &Vector<3>,
+        boundary: &Boundary<D>,
+        box_len: f64,
+        src: &mut EwaldSources,
+    ) {
+        let limit = EWALD_CELL * 0.5 * box_len;
+        src.clear();
+        let mut k = 0u32;
+        while k != NONE {
+            let node = &tree.nodes[k as usize];
+            let mo = &self.moments[k as usize];
+            if mo.b_max < limit {
+                if boxes_straddle(lo, hi, &pad(&node.lo), &pad(&node.hi), boundary) {
+                    src.near.push(k);
+                } else if mo.b_max == 0.0 {
+                    src.points.push((mo.com, mo.mass));
+                } else {
+                    src.cells.push(k);
+                }
+                k = node.next;
+            } else if node.is_leaf() {
+                for s in &self.sources[node.range()] {
+                    if boxes_straddle(lo, hi, &s.pos, &s.pos, boundary) {
+                        src.exact.push((s.pos, s.mass));
+                    } else {
+                        src.points.push((s.pos, s.mass));
+                    }
+                }
+                k = node.next;
+            } else {
+                k = node.first_child;
+            }
+        }
+    }
+
+    /// The correction at one particle `xi` from the sources its group left to particles:
+    /// `exact` points, and the `near` cells, each used whole unless it straddles the faces
+    /// seen from `xi` itself (then opened, down to its particles).
+    fn ewald_at<const D: usize>(
+        &self,
+        tree: &Tree<D>,
+        ewald: &Ewald,
+        xi: &Vector<3>,
+        boundary: &Boundary<D>,
+        src: &mut EwaldSources,
+    ) -> (Vector<3>, f64) {
+        let order = self.params.multipole;
+        let m = match order {
+            Order::Monopole => 1,
+            Order::Quadrupole => 3,
+            Order::Octupole => 4,
+        };
+        let (mut acc, mut pot) = (Vector::<3>::zero(), 0.0);
+        let mut point = |x: &Vector<3>, mass: f64| {
+            let (phi, d1) = ewald.eval_monopole(min_image(*xi - *x, boundary));
+            acc -= Vector(d1) * mass;
+            pot += mass * phi;
+        };
+        for (x, mass) in src.exact.iter() {
+            point(x, *mass);
+        }
+        src.stack.clear();
+        src.stack.extend_from_slice(&src.near);
+        let mut cells = Vector::<3>::zero();
+        let mut cells_pot = 0.0;
+        while let Some(k) = src.stack.pop() {
+            let node = &tree.nodes[k as usize];
+            let mo = &self.moments[k as usize];
+            if !boxes_straddle(xi, xi, &pad(&node.lo), &pad(&node.hi), boundary) {
+                if mo.b_max == 0.0 {
+                    point(&mo.com, mo.mass);
+                } else {
+                    let dx = ewald.wrap(min_image(*xi - mo.com, boundary));
+                    let (a, p) = ewald_cell(mo, &ewald.eval_upto(dx, m), order);
+                    cells += a;
+                    cells_pot += p;
+                }
+            } else if node.is_leaf() {
+                for s in &self.sources[node.range()] {
+                    point(&s.pos, s.mass);
+                }
+            } else {
+                src.stack.extend(children(tree, k));
+            }
+        }
+        (acc + cells, pot + cells_pot)
     }
 
     fn walk<const D: usize>(
@@ -1135,12 +1253,15 @@ fn ewald_cell(mo: &Moments, t: &EwaldTerms, order: Order) -> (Vector<3>, f64) {
     (acc, pot)
 }
 
-/// Whether some separation between a point of `group`'s box and a point of `node`'s box
-/// crosses a minimum-image face (|dx_k| >= L/2 on a periodic axis k) when the node is placed at
-/// the image nearest the group: then the node's members do not all share one image.
-fn straddles<const D: usize>(
-    group: &crate::tree::Node<D>,
-    node: &crate::tree::Node<D>,
+/// Whether some separation between a point of the box [glo, ghi] and a point of the box
+/// [lo, hi] (3-vectors, the first D axes used) crosses a minimum-image face (|dx_k| >= L/2 on a
+/// periodic axis k) when the second box is placed at the image nearest the first: then the
+/// second box's members do not all share one image.
+fn boxes_straddle<const D: usize>(
+    glo: &Vector<3>,
+    ghi: &Vector<3>,
+    lo: &Vector<3>,
+    hi: &Vector<3>,
     b: &Boundary<D>,
 ) -> bool {
     (0..D).any(|k| {
@@ -1148,10 +1269,45 @@ fn straddles<const D: usize>(
             return false;
         }
         let l = b.hi[k] - b.lo[k];
-        let d = 0.5 * (node.lo[k] + node.hi[k]) - 0.5 * (group.lo[k] + group.hi[k]);
+        let d = 0.5 * (lo[k] + hi[k]) - 0.5 * (glo[k] + ghi[k]);
         let d = d - l * (d / l).round();
-        d.abs() + 0.5 * (node.hi[k] - node.lo[k]) + 0.5 * (group.hi[k] - group.lo[k]) >= 0.5 * l
+        d.abs() + 0.5 * (hi[k] - lo[k]) + 0.5 * (ghi[k] - glo[k]) >= 0.5 * l
     })
+}
+
+/// `boxes_straddle` for two tree nodes.
+fn straddles<const D: usize>(
+    group: &crate::tree::Node<D>,
+    node: &crate::tree::Node<D>,
+    b: &Boundary<D>,
+) -> bool {
+    boxes_straddle(
+        &pad(&group.lo),
+        &pad(&group.hi),
+        &pad(&node.lo),
+        &pad(&node.hi),
+        b,
+    )
+}
+
+/// Ewald correction sources of one target group (see `Gravity::ewald_sources`), and the
+/// stack of the per-particle walk over the `near` cells.
+#[derive(Default)]
+struct EwaldSources {
+    cells: Vec<u32>,
+    points: Vec<(Vector<3>, f64)>,
+    near: Vec<u32>,
+    exact: Vec<(Vector<3>, f64)>,
+    stack: Vec<u32>,
+}
+
+impl EwaldSources {
+    fn clear(&mut self) {
+        self.cells.clear();
+        self.points.clear();
+        self.near.clear();
+        self.exact.clear();
+    }
 }
 
 /// The expansion order of the walk's const parameter P (0, 2 or 3).

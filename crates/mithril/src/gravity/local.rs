@@ -1,0 +1,290 @@
+//! Local (Taylor) expansions about a target centre of the potential of multipole sources, for
+//! a smooth kernel given by its Cartesian derivatives: the periodic (Ewald) correction chi.
+//!
+//! With Cartesian multi-indices a, e (a = (a_x, a_y, a_z), |a| = a_x + a_y + a_z,
+//! a! = a_x! a_y! a_z!, y^e = y_x^e_x y_y^e_y y_z^e_z), a source of moments M_e = sum_j m_j y_j^e
+//! about its centre s, and the derivatives D_b = d^b chi at r0 = x0 - s, Taylor expansion in
+//! both the source offsets y and the target offset d = x - x0 gives (e.g. Dehnen 2014,
+//! Comput. Astrophys. Cosmol. 1:1, eqs. 8-10)
+//!
+//! ```text
+//! Phi(x0 + d) = sum_a C_a d^a / a!,      C_a = sum_e (-1)^|e| (M_e / e!) D_{a+e}(r0),
+//! a_k(x0 + d) = -sum_a C_{a + 1_k} d^a / a!.
+//! ```
+//!
+//! The dipole vanishes about the centre of mass, so e runs over |e| = 0, 2, 3 (monopole,
+//! quadrupole, octupole sources). Terms are kept with |a| + |e| <= K: the truncation error in
+//! the source offsets is then that of the order-|e| multipole for targets at the centre, and
+//! each power of the target offset adds one power of |d| / R, R the distance to chi's nearest
+//! singularity. Coefficients and derivatives are stored in the Ewald table's component order
+//! (`ewald::comp`).
+
+use super::ewald::{MAX_ORDER, comp, exponents, n_upto, order_offset};
+use super::multipole::{Moments, Order};
+use crate::math::Vector;
+
+/// Components of all orders up to [`MAX_ORDER`].
+pub const N_COMP: usize = n_upto(MAX_ORDER);
+
+/// Source weights (-1)^|e| M_e / e! of orders 0..=3.
+pub type Weights = [f64; n_upto(3)];
+
+/// The local coefficients C_a of one target, orders 0..=K.
+pub type Coefficients = [f64; N_COMP];
+
+/// Which products of source weights and kernel derivatives build the coefficients of an
+/// expansion of order K, and which coefficients its field at a target takes.
+#[derive(Clone, Debug)]
+pub struct LocalPlan {
+    k: usize,
+    /// (a, e, a + e) component triples with |e| in the source orders and |a| + |e| <= K.
+    terms: Vec<[u8; 3]>,
+    /// Exponents of the monomials d^a / a!, |a| <= K, in storage order.
+    monomials: Vec<[u8; 3]>,
+    /// For axis k and monomial a with |a| <= K - 1: the coefficient index of a + 1_k.
+    gradient: [Vec<u8>; 3],
+}
+
+impl LocalPlan {
+    /// The plan for expansion order `k` (at most [`MAX_ORDER`]) and sources of multipole
+    /// `order`.
+    pub fn new(k: usize, order: Order) -> Self {
+        assert!(
+            (1..=MAX_ORDER).contains(&k),
+            "local expansion order must lie in 1..={MAX_ORDER}, got {k}"
+        );
+        let source_orders: &[usize] = match order {
+            Order::Monopole => &[0],
+            Order::Quadrupole => &[0, 2],
+            Order::Octupole => &[0, 2, 3],
+        };
+        let mut terms = Vec::new();
+        for m in 0..=k {
+            for [a0, a1, a2] in exponents(m) {
+                for &n in source_orders.iter().filter(|&&n| m + n <= k) {
+                    for [e0, e1, e2] in exponents(n) {
+                        terms.push([
+                            comp(a0, a1, a2) as u8,
+                            comp(e0, e1, e2) as u8,
+                            comp(a0 + e0, a1 + e1, a2 + e2) as u8,
+                        ]);
+                    }
+                }
+            }
+        }
+        let monomials: Vec<[u8; 3]> = (0..=k)
+            .flat_map(exponents)
+            .map(|[a, b, c]| [a as u8, b as u8, c as u8])
+            .collect();
+        let gradient = std::array::from_fn(|axis| {
+            (0..k)
+                .flat_map(exponents)
+                .map(|mut a| {
+                    a[axis] += 1;
+                    comp(a[0], a[1], a[2]) as u8
+                })
+                .collect()
+        });
+        Self {
+            k,
+            terms,
+            monomials,
+            gradient,
+        }
+    }
+
+    /// The expansion order K.
+    pub fn order(&self) -> usize {
+        self.k
+    }
+
+    /// Source weights (-1)^|e| M_e / e! of a cell's moments, to the multipole `order`.
+    pub fn weights(mo: &Moments, order: Order) -> Weights {
+        let mut w = [0.0; n_upto(3)];
+        w[0] = mo.mass;
+        if order != Order::Monopole {
+            // The second moments are stored in the same order as the order-2 components.
+            for (p, [a, b, c]) in exponents(2).enumerate() {
+                w[order_offset(2) + p] = mo.quad[p] / factorial3(a, b, c);
+            }
+        }
+        if order == Order::Octupole {
+            for (p, [a, b, c]) in exponents(3).enumerate() {
+                w[order_offset(3) + p] = -mo.oct[p] / factorial3(a, b, c);
+            }
+        }
+        w
+    }
+
+    /// Adds a source of weights `w` whose kernel derivatives at r0 = x0 - s are `d`.
+    #[inline]
+    pub fn add(&self, c: &mut Coefficients, w: &Weights, d: &[f64; N_COMP]) {
+        for &[a, e, ae] in &self.terms {
+            c[a as usize] += w[e as usize] * d[ae as usize];
+        }
+    }
+
+    /// Adds a point mass `m` (only e = 0).
+    #[inline]
+    pub fn add_point(&self, c: &mut Coefficients, m: f64, d: &[f64; N_COMP]) {
+        for (ci, di) in c[..n_upto(self.k)].iter_mut().zip(&d[..n_upto(self.k)]) {
+            *ci += m * di;
+        }
+    }
+
+    /// Acceleration and potential of the expansion at offset `d` from its centre.
+    #[inline]
+    pub fn field(&self, c: &Coefficients, d: Vector<3>) -> (Vector<3>, f64) {
+        let mut pows = [[0.0; MAX_ORDER + 1]; 3];
+        for axis in 0..3 {
+            pows[axis][0] = 1.0;
+            for p in 1..=self.k {
+                pows[axis][p] = pows[axis][p - 1] * d[axis] / p as f64;
+            }
+        }
+        let mut pot = 0.0;
+        let mut acc = Vector::<3>::zero();
+        let n_grad = self.gradient[0].len();
+        for (j, &[a, b, e]) in self.monomials.iter().enumerate() {
+            let mono = pows[0][a as usize] * pows[1][b as usize] * pows[2][e as usize];
+            pot += c[j] * mono;
+            if j < n_grad {
+                for axis in 0..3 {
+                    acc[axis] -= c[self.gradient[axis][j] as usize] * mono;
+                }
+            }
+        }
+        (acc, pot)
+    }
+}
+
+/// a! b! c!.
+fn factorial3(a: usize, b: usize, c: usize) -> f64 {
+    let f = |n: usize| (1..=n).product::<usize>() as f64;
+    f(a) * f(b) * f(c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// chi(r) = 1/|r| has closed-form derivatives only case by case, so the plan is checked
+    /// on a polynomial kernel, for which every truncated Taylor series is exact once K covers
+    /// its degree: chi(r) = x^3 y + 2 y^2 z^2 - x z + 3 (degree 4).
+    fn chi(r: [f64; 3]) -> f64 {
+        let [x, y, z] = r;
+        x.powi(3) * y + 2.0 * y * y * z * z - x * z + 3.0
+    }
+
+    /// Its derivatives d^(a,b,c) chi at r, in storage order, by finite polynomial rules.
+    fn derivs(r: [f64; 3]) -> [f64; N_COMP] {
+        // Monomials c x^p y^q z^s of chi.
+        let terms: [(f64, [i32; 3]); 4] = [
+            (1.0, [3, 1, 0]),
+            (2.0, [0, 2, 2]),
+            (-1.0, [1, 0, 1]),
+            (3.0, [0, 0, 0]),
+        ];
+        let mut out = [0.0; N_COMP];
+        for m in 0..=MAX_ORDER {
+            for [a, b, c] in exponents(m) {
+                let mut v = 0.0;
+                for &(coef, p) in &terms {
+                    let d = [a as i32, b as i32, c as i32];
+                    let mut t = coef;
+                    for k in 0..3 {
+                        if d[k] > p[k] {
+                            t = 0.0;
+                            break;
+                        }
+                        for j in 0..d[k] {
+                            t *= (p[k] - j) as f64;
+                        }
+                        t *= r[k].powi(p[k] - d[k]);
+                    }
+                    v += t;
+                }
+                out[comp(a, b, c)] = v;
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn expansion_reproduces_a_polynomial_kernel() {
+        // Four point masses about their centre of mass s: the exact potential sum_j m_j
+        // chi(x - x_j) against the local expansion at x0 of the cell's moments. The kernel has
+        // degree 4, so an octupole cell leaves the hexadecapole term (|e| = 4) out and K = 5
+        // keeps every other term: the difference is exactly the |e| = 4 part.
+        let pts = [
+            ([0.1, -0.2, 0.05], 1.0),
+            ([-0.15, 0.1, 0.2], 2.0),
+            ([0.05, 0.12, -0.3], 0.5),
+            ([0.0, 0.0, 0.1], 1.5),
+        ];
+        let mo = Moments::of_points(pts.iter().map(|&(x, m)| (Vector(x), m)));
+        let s = mo.com;
+        let x0 = Vector([1.3, -0.7, 0.4]);
+        let plan = LocalPlan::new(5, Order::Octupole);
+        let mut c = [0.0; N_COMP];
+        plan.add(
+            &mut c,
+            &LocalPlan::weights(&mo, Order::Octupole),
+            &derivs((x0 - s).0),
+        );
+        // The hexadecapole part: sum_j m_j sum_{|e|=4} y^e/e! D_e, constant for a degree-4
+        // kernel.
+        let d0 = derivs([0.0; 3]);
+        let hexa: f64 = pts
+            .iter()
+            .map(|&(x, m)| {
+                let y = Vector(x) - s;
+                exponents(4)
+                    .map(|[a, b, e]| {
+                        m * y[0].powi(a as i32) * y[1].powi(b as i32) * y[2].powi(e as i32)
+                            / factorial3(a, b, e)
+                            * d0[comp(a, b, e)]
+                    })
+                    .sum::<f64>()
+            })
+            .sum();
+        for d in [[0.0, 0.0, 0.0], [0.2, -0.1, 0.3], [-0.25, 0.15, -0.05]] {
+            let x = x0 + Vector(d);
+            let exact: f64 = pts.iter().map(|&(p, m)| m * chi((x - Vector(p)).0)).sum();
+            let (acc, pot) = plan.field(&c, Vector(d));
+            assert!(
+                (pot + hexa - exact).abs() < 1e-12 * exact.abs().max(1.0),
+                "offset {d:?}: {pot} + {hexa} vs {exact}"
+            );
+            // The gradient, by central differences of the exact sum (a cubic's are exact to
+            // round-off up to the quartic's fourth-derivative term, which is constant).
+            let h = 1e-4;
+            for k in 0..3 {
+                let mut xp = x;
+                let mut xm = x;
+                xp[k] += h;
+                xm[k] -= h;
+                let f = |x: Vector<3>| -> f64 {
+                    pts.iter().map(|&(p, m)| m * chi((x - Vector(p)).0)).sum()
+                };
+                let g = (f(xp) - f(xm)) / (2.0 * h);
+                assert!((acc[k] + g).abs() < 1e-6, "axis {k}: {} vs {}", acc[k], -g);
+            }
+        }
+        // Point masses: the same expansion with e = 0 only is exact for one point.
+        let mut cp = [0.0; N_COMP];
+        plan.add_point(&mut cp, 2.0, &derivs((x0 - Vector([0.1, 0.2, 0.3])).0));
+        let d = Vector([0.3, 0.1, -0.2]);
+        let want = 2.0 * chi((x0 + d - Vector([0.1, 0.2, 0.3])).0);
+        assert!((plan.field(&cp, d).1 - want).abs() < 1e-12 * want.abs());
+    }
+
+    #[test]
+    fn truncation_drops_the_orders_above_k() {
+        // K = 2 with a quadrupole source keeps (|a|, |e|) = (0, 0..2), (1, 0), (2, 0).
+        let plan = LocalPlan::new(2, Order::Quadrupole);
+        assert_eq!(plan.terms.len(), 1 + 6 + 3 + 6);
+        assert_eq!(plan.monomials.len(), n_upto(2));
+        assert_eq!(plan.gradient[0].len(), n_upto(1));
+    }
+}
