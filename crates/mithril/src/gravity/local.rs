@@ -93,11 +93,6 @@ impl LocalPlan {
         }
     }
 
-    /// The expansion order K.
-    pub fn order(&self) -> usize {
-        self.k
-    }
-
     /// Source weights (-1)^|e| M_e / e! of a cell's moments, to the multipole `order`.
     pub fn weights(mo: &Moments, order: Order) -> Weights {
         let mut w = [0.0; n_upto(3)];
