@@ -631,11 +631,7 @@ impl Ewald {
             _ => self.sums::<{ n_upto(4) }>(row, mono, &mut out),
         }
         let n = n_upto(m.max(1));
-        for (o, &par) in out[..n].iter_mut().zip(&self.parity) {
-            if (par & neg).count_ones() % 2 == 1 {
-                *o = -*o;
-            }
-        }
+        self.reflect(&mut out[..n], neg);
         EwaldTerms::from_components(&out[..n])
     }
 
@@ -653,14 +649,20 @@ impl Ewald {
             4 => self.sums::<{ n_upto(4) }>(row, mono, &mut out),
             _ => self.sums::<{ n_upto(5) }>(row, mono, &mut out),
         }
-        // Reflection into the first octant flips the sign of a component with an odd number of
-        // indices along an odd number of the reflected axes.
+        self.reflect(&mut out, neg);
+        out
+    }
+
+    /// Undoes the reflection into the first octant (`neg`, the mask of reflected axes): it
+    /// flips the sign of a component with an odd number of indices along an odd number of
+    /// the reflected axes.
+    #[inline(always)]
+    fn reflect(&self, out: &mut [f64], neg: u8) {
         for (o, &par) in out.iter_mut().zip(&self.parity) {
             if (par & neg).count_ones() % 2 == 1 {
                 *o = -*o;
             }
         }
-        out
     }
 
     /// chi and its gradient only, (chi, d chi / d dx), at `dx`: what a point mass needs, the
