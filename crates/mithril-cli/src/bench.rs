@@ -146,10 +146,17 @@ pub struct BlockCase {
 #[derive(Serialize)]
 pub struct GravityCase {
     pub case: String,
+    /// `tree` (particle-cell walk) or `fmm` (cell-cell walk).
+    pub method: &'static str,
     pub particles: usize,
-    pub tolerance: f64,
+    /// The tuned setting: the GADGET tolerance (`tree`) or the opening angle (`fmm`).
+    pub setting: f64,
     pub p99_error: f64,
+    /// Particle-cell and particle-particle interactions per particle, plus the cell-cell
+    /// interactions divided by N.
     pub interactions_per_particle: f64,
+    /// |sum m a| / sum m |a|.
+    pub momentum_error: f64,
     /// The fastest of the repeats: tree build, moments and walk.
     pub seconds: f64,
     pub particles_per_second_per_thread: f64,
@@ -451,23 +458,84 @@ particles = {n}
     Ok(Parameters::from_toml_str(&text, "bench", &[])?)
 }
 
-/// Tree gravity on a Plummer sphere: quadrupole with the GADGET relative criterion, its
-/// tolerance tuned (loosest first) to the first value whose 99th-percentile force error
-/// against direct summation, on a sample of 2000 particles, is at most 1e-3 (or fixed by
-/// `fixed_tolerance`, for scaling at constant settings). The timed evaluation (best of `repeats`)
+/// One way of computing tree gravity in the benchmark, with the settings it is tuned over.
+struct GravitySetup {
+    label: &'static str,
+    method: Method,
+    multipole: Order,
+    /// GADGET tolerances (`tree`) or opening angles (`fmm`), loosest first.
+    settings: Vec<f64>,
+}
+
+impl GravitySetup {
+    fn apply(&self, gp: &mut mithril::gravity::Params, setting: f64) {
+        gp.method = self.method;
+        gp.multipole = self.multipole;
+        match self.method {
+            Method::Fmm => {
+                gp.mac = Mac::Geometric;
+                gp.theta = setting;
+            }
+            _ => {
+                gp.mac = Mac::Gadget;
+                gp.tolerance = setting;
+            }
+        }
+    }
+}
+
+/// Tree gravity on a Plummer sphere, three ways on the same particles and tree: the
+/// particle-cell walk (`tree`) with quadrupole and with octupole cells, GADGET relative
+/// criterion, its tolerance tuned; and the cell-cell walk (`fmm`, octupole, its opening angle
+/// tuned). Each setting is tuned,
+/// loosest first, to the first value whose 99th-percentile force error against direct
+/// summation, on a sample of 2000 particles, is at most 1e-3 (or fixed by `fixed_tolerance` and
+/// `fixed_theta`, for scaling at constant settings). The timed evaluation (best of `repeats`)
 /// includes the tree build and the cell moments; its phases are printed after it.
 pub fn run_gravity(
     sizes: &[usize],
     leaf_size: usize,
     fixed_tolerance: Option<f64>,
+    fixed_theta: Option<f64>,
     repeats: usize,
     report: &mut Report,
 ) -> Result<()> {
     let threads = rayon::current_num_threads();
+    let setups = [
+        GravitySetup {
+            label: "gravity_plummer",
+            method: Method::Tree,
+            multipole: Order::Quadrupole,
+            settings: match fixed_tolerance {
+                Some(t) => vec![t],
+                None => vec![1.6e-2, 8e-3, 4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4, 1.25e-4],
+            },
+        },
+        GravitySetup {
+            label: "gravity_plummer_oct",
+            method: Method::Tree,
+            multipole: Order::Octupole,
+            settings: match fixed_tolerance {
+                Some(t) => vec![t],
+                None => vec![
+                    3.2e-2, 1.6e-2, 8e-3, 4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4, 1.25e-4,
+                ],
+            },
+        },
+        GravitySetup {
+            label: "gravity_fmm",
+            method: Method::Fmm,
+            multipole: Order::Octupole,
+            settings: match fixed_theta {
+                Some(t) => vec![t],
+                None => vec![0.8, 0.7, 0.6, 0.5, 0.4, 0.3],
+            },
+        },
+    ];
     println!(
-        "case                 particles  tolerance  p99 error  interactions  seconds  particles/s/thread  [build  moments  walk] s  cpu s"
+        "case                    particles    setting  p99 error  interactions  seconds  particles/s/thread  [build  moments  walk] s  cpu s  |sum m a|/sum m|a|"
     );
-    let mut first: Option<(usize, f64, f64)> = None;
+    let mut first: Vec<Option<(usize, f64, f64)>> = vec![None; setups.len()];
     for &n in sizes {
         let params = plummer_params(n)?;
         let mut parts = params.initial_particles::<3>()?;
@@ -488,93 +556,116 @@ pub fn run_gravity(
         gp.theta = 0.5;
         let mut geometric = Gravity::new(gp.clone(), PlummerLaw { eps2: eps * eps });
         geometric.compute(&tr, &mut parts, &open);
-        let mut chosen = None;
-        let tolerances = match fixed_tolerance {
-            Some(t) => vec![t],
-            None => vec![1.6e-2, 8e-3, 4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4, 1.25e-4],
-        };
-        for tol in tolerances {
-            gp.mac = Mac::Gadget;
-            gp.tolerance = tol;
-            let mut g = Gravity::new(gp.clone(), PlummerLaw { eps2: eps * eps });
-            let mut trial = parts.clone();
-            trial.acc.iter_mut().for_each(|a| *a = Vector::zero());
-            let stats = g.compute(&tr, &mut trial, &open);
-            let mut err: Vec<f64> = sample
-                .iter()
-                .zip(&exact)
-                .map(|(&i, e)| (trial.acc[i] - *e).norm() / e.norm())
-                .collect();
-            err.sort_by(f64::total_cmp);
-            let p99 = err[(err.len() - 1) * 99 / 100];
-            if p99 <= 1e-3 || fixed_tolerance.is_some() {
-                chosen = Some((tol, p99, stats.per_particle(n)));
-                break;
+        for (setup, first) in setups.iter().zip(first.iter_mut()) {
+            let mut chosen = None;
+            for &setting in &setup.settings {
+                setup.apply(&mut gp, setting);
+                let mut g = Gravity::new(gp.clone(), PlummerLaw { eps2: eps * eps });
+                let mut trial = parts.clone();
+                trial.acc.iter_mut().for_each(|a| *a = Vector::zero());
+                let stats = g.compute(&tr, &mut trial, &open);
+                let mut err: Vec<f64> = sample
+                    .iter()
+                    .zip(&exact)
+                    .map(|(&i, e)| (trial.acc[i] - *e).norm() / e.norm())
+                    .collect();
+                err.sort_by(f64::total_cmp);
+                let p99 = err[(err.len() - 1) * 99 / 100];
+                if p99 <= 1e-3 || setup.settings.len() == 1 {
+                    // Momentum: |sum m a| / sum m |a| (zero for an exactly pairwise force).
+                    let (mut net, mut scale) = (Vector::<3>::zero(), 0.0);
+                    for i in 0..n {
+                        net += trial.acc[i] * trial.mass[i];
+                        scale += trial.mass[i] * trial.acc[i].norm();
+                    }
+                    let inter = stats.per_particle(n) + stats.local_interactions as f64 / n as f64;
+                    let per = |k: u64| k as f64 / n as f64;
+                    let split = (
+                        per(stats.cell_interactions),
+                        per(stats.particle_interactions),
+                        per(stats.local_interactions),
+                    );
+                    chosen = Some((setting, p99, inter, split, net.norm() / scale));
+                    break;
+                }
             }
-        }
-        let Some((tol, p99, inter)) = chosen else {
-            println!("gravity_plummer {n:>8}  no tolerance reached p99 <= 1e-3");
-            continue;
-        };
-        gp.tolerance = tol;
-        // The best of the timed evaluations (the machines are shared and noisy).
-        let mut best = (f64::INFINITY, 0.0, Default::default(), f64::NAN);
-        for _ in 0..repeats {
-            let mut g = Gravity::new(gp.clone(), PlummerLaw { eps2: eps * eps });
-            let c0 = cpu_seconds();
-            let t0 = Instant::now();
-            let (mut tr2, perm2) = tree::build(TreeKind::Kd, &parts.pos, leaf_size);
-            parts.permute(&perm2);
-            tr2.restock(&parts.pos, &vec![0.0; n]);
-            let build = t0.elapsed().as_secs_f64();
-            parts.acc.iter_mut().for_each(|a| *a = Vector::zero());
-            let stats = g.compute(&tr2, &mut parts, &open);
-            let secs = t0.elapsed().as_secs_f64();
-            let cpu = match (c0, cpu_seconds()) {
-                (Some(a), Some(b)) => b - a,
-                _ => f64::NAN,
+            let Some((setting, p99, inter, split, momentum)) = chosen else {
+                println!("{} {n:>8}  no setting reached p99 <= 1e-3", setup.label);
+                continue;
             };
-            if secs < best.0 {
-                best = (secs, build, stats, cpu);
+            setup.apply(&mut gp, setting);
+            // The best of the timed evaluations (the machines are shared and noisy).
+            let mut best = (f64::INFINITY, 0.0, Default::default(), f64::NAN);
+            for _ in 0..repeats {
+                // A copy, so that the tuning of the next setup sees the slot order of `tr`.
+                let mut timed = parts.clone();
+                timed.acc.iter_mut().for_each(|a| *a = Vector::zero());
+                let mut g = Gravity::new(gp.clone(), PlummerLaw { eps2: eps * eps });
+                let c0 = cpu_seconds();
+                let t0 = Instant::now();
+                let (mut tr2, perm2) = tree::build(TreeKind::Kd, &timed.pos, leaf_size);
+                timed.permute(&perm2);
+                tr2.restock(&timed.pos, &vec![0.0; n]);
+                let build = t0.elapsed().as_secs_f64();
+                let stats = g.compute(&tr2, &mut timed, &open);
+                let secs = t0.elapsed().as_secs_f64();
+                let cpu = match (c0, cpu_seconds()) {
+                    (Some(a), Some(b)) => b - a,
+                    _ => f64::NAN,
+                };
+                if secs < best.0 {
+                    best = (secs, build, stats, cpu);
+                }
             }
-        }
-        let (secs, build, stats, cpu) = best;
-        println!(
-            "gravity_plummer {:>8}  {:>9.2e}  {:>9.2e}  {:>12.0}  {:>7.3}  {:>18.4e}  [{:.3}  {:.3}  {:.3}]  {:.3}",
-            n,
-            tol,
-            p99,
-            inter,
-            secs,
-            n as f64 / secs / threads as f64,
-            build,
-            stats.seconds_moments,
-            stats.seconds_walk,
-            cpu,
-        );
-        report.gravity.push(GravityCase {
-            case: format!("gravity_plummer_{n}"),
-            particles: n,
-            tolerance: tol,
-            p99_error: p99,
-            interactions_per_particle: inter,
-            seconds: secs,
-            particles_per_second_per_thread: n as f64 / secs / threads as f64,
-            seconds_build: build,
-            seconds_moments: stats.seconds_moments,
-            seconds_walk: stats.seconds_walk,
-            cpu_seconds: cpu,
-        });
-        match first {
-            None => first = Some((n, secs, cpu)),
-            Some((n0, s0, c0)) => {
-                let nlogn = (n as f64 * (n as f64).ln()) / (n0 as f64 * (n0 as f64).ln());
-                println!(
-                    "  ratio to N = {n0}: wall {:.2}, cpu {:.2} (N log N: {:.2})",
-                    secs / s0,
-                    cpu / c0,
-                    nlogn
-                );
+            let (secs, build, stats, cpu) = best;
+            println!(
+                "{:<20} {:>8}  {:>9.2e}  {:>9.2e}  {:>12.0}  {:>7.3}  {:>18.4e}  [{:.3}  {:.3}  {:.3}]  {:.3}  {:.2e}",
+                setup.label,
+                n,
+                setting,
+                p99,
+                inter,
+                secs,
+                n as f64 / secs / threads as f64,
+                build,
+                stats.seconds_moments,
+                stats.seconds_walk,
+                cpu,
+                momentum,
+            );
+            println!(
+                "  per particle: {:.0} particle-cell, {:.0} particle-particle, {:.2} cell-cell",
+                split.0, split.1, split.2
+            );
+            report.gravity.push(GravityCase {
+                case: format!("{}_{n}", setup.label),
+                method: match setup.method {
+                    Method::Fmm => "fmm",
+                    _ => "tree",
+                },
+                particles: n,
+                setting,
+                p99_error: p99,
+                interactions_per_particle: inter,
+                momentum_error: momentum,
+                seconds: secs,
+                particles_per_second_per_thread: n as f64 / secs / threads as f64,
+                seconds_build: build,
+                seconds_moments: stats.seconds_moments,
+                seconds_walk: stats.seconds_walk,
+                cpu_seconds: cpu,
+            });
+            match *first {
+                None => *first = Some((n, secs, cpu)),
+                Some((n0, s0, c0)) => {
+                    let nlogn = (n as f64 * (n as f64).ln()) / (n0 as f64 * (n0 as f64).ln());
+                    println!(
+                        "  ratio to N = {n0}: wall {:.2}, cpu {:.2} (N log N: {:.2})",
+                        secs / s0,
+                        cpu / c0,
+                        nlogn
+                    );
+                }
             }
         }
     }

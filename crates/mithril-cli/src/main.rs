@@ -74,6 +74,9 @@ enum Command {
         /// scaling at constant settings).
         #[arg(long)]
         gravity_tolerance: Option<f64>,
+        /// Fix the `fmm` gravity cases' opening angle instead of tuning it.
+        #[arg(long)]
+        gravity_theta: Option<f64>,
         /// Steps timed per case.
         #[arg(long, default_value_t = 5)]
         steps: u64,
@@ -375,6 +378,7 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             gravity_sizes,
             gravity_leaf,
             gravity_tolerance,
+            gravity_theta,
             steps,
             threads,
             repeats,
@@ -402,6 +406,7 @@ fn execute(cli: Cli) -> Result<ExitCode> {
                     &gravity_sizes,
                     gravity_leaf,
                     gravity_tolerance,
+                    gravity_theta,
                     repeats,
                     &mut report,
                 )?;

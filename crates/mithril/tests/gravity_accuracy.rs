@@ -71,6 +71,19 @@ fn setup(n: usize, kind: TreeKind) -> Setup {
 
 /// (median, p99, interactions per particle) of the tree force.
 fn measure(s: &Setup, order: Order, mac: Mac, theta: f64, tolerance: f64) -> (f64, f64, f64) {
+    measure_with(s, Method::Tree, order, mac, theta, tolerance)
+}
+
+/// `measure` for a given method (`tree` or `fmm`); cell-cell interactions count as 1/N
+/// interactions per particle each.
+fn measure_with(
+    s: &Setup,
+    method: Method,
+    order: Order,
+    mac: Mac,
+    theta: f64,
+    tolerance: f64,
+) -> (f64, f64, f64) {
     let mut parts = s.parts.clone();
     // The relative criteria use the previous |a|: the direct result's, as after a step.
     for a in parts.acc.iter_mut() {
@@ -78,6 +91,7 @@ fn measure(s: &Setup, order: Order, mac: Mac, theta: f64, tolerance: f64) -> (f6
     }
     let params = Params {
         enabled: true,
+        method,
         multipole: order,
         mac,
         theta,
@@ -89,14 +103,22 @@ fn measure(s: &Setup, order: Order, mac: Mac, theta: f64, tolerance: f64) -> (f6
     let stats = g.compute(&s.tree, &mut parts, &Boundary::open());
     let secs = t0.elapsed().as_secs_f64();
     if std::env::var("MITHRIL_TIMING").is_ok() {
-        println!("  {:.3e} particles/s", parts.len() as f64 / secs);
+        println!(
+            "  {:.3e} particles/s; per particle: {:.0} cell, {:.0} direct, {:.1} cell-cell",
+            parts.len() as f64 / secs,
+            stats.cell_interactions as f64 / parts.len() as f64,
+            stats.particle_interactions as f64 / parts.len() as f64,
+            stats.local_interactions as f64 / parts.len() as f64
+        );
     }
     let mut err: Vec<f64> = (0..parts.len())
         .map(|i| (parts.acc[i] - s.reference[i]).norm() / s.reference[i].norm())
         .collect();
     err.sort_by(f64::total_cmp);
     let q = |f: f64| err[((err.len() - 1) as f64 * f) as usize];
-    (q(0.5), q(0.99), stats.per_particle(parts.len()))
+    let n = parts.len();
+    let per_particle = stats.per_particle(n) + stats.local_interactions as f64 / n as f64;
+    (q(0.5), q(0.99), per_particle)
 }
 
 fn sweep(n: usize) {
@@ -172,6 +194,41 @@ fn every_tree_kind_gives_accurate_forces() {
         let (m, p, i) = measure(&s, Order::Quadrupole, Mac::Geometric, 0.5, 0.0);
         println!("{kind:?}: median {m:.2e}, p99 {p:.2e}, {i:.0} interactions/particle");
         assert!(p <= 2e-3, "{kind:?}: p99 = {p:.3e}");
+    }
+}
+
+/// The cell-cell walk (`fmm`) against direct summation, beside the particle-cell walk at the
+/// same opening angle: its errors fall with theta as the expansion orders say, and stay within
+/// a few times the particle-cell walk's (whose targets are points, not boxes).
+#[test]
+fn fmm_forces_match_direct_summation() {
+    let s = setup(10_000, TreeKind::Kd);
+    for order in [Order::Monopole, Order::Quadrupole, Order::Octupole] {
+        let mut p99 = Vec::new();
+        for theta in [0.3, 0.5] {
+            let (m, p, i) = measure_with(&s, Method::Fmm, order, Mac::Geometric, theta, 0.0);
+            let (mt, pt, it) = measure(&s, order, Mac::Geometric, theta, 0.0);
+            println!(
+                "{order:?} theta = {theta}: fmm median {m:.2e} p99 {p:.2e} ({i:.0} interactions), \
+                 tree {mt:.2e} {pt:.2e} ({it:.0})"
+            );
+            assert!(
+                p <= 2.0 * pt,
+                "{order:?} theta = {theta}: fmm p99 {p:.3e} vs tree {pt:.3e}"
+            );
+            p99.push(p);
+        }
+        assert!(
+            p99[0] < p99[1] / 5.0,
+            "{order:?}: p99 should fall steeply with theta: {p99:?}"
+        );
+        if order == Order::Quadrupole {
+            assert!(
+                p99[1] <= 2e-3,
+                "quadrupole theta = 0.5: p99 = {:.3e}",
+                p99[1]
+            );
+        }
     }
 }
 
@@ -251,39 +308,49 @@ fn periodic_tree_matches_periodic_direct() {
         PlummerLaw { eps2: EPS * EPS },
     );
     direct.compute(&tree, &mut reference, &b);
-    let mut p99s = Vec::new();
-    for order in [Order::Monopole, Order::Quadrupole, Order::Octupole] {
-        let mut p = parts.clone();
-        let mut g = Gravity::new(
-            Params {
-                multipole: order,
-                theta: 0.4,
-                ..base.clone()
-            },
-            PlummerLaw { eps2: EPS * EPS },
-        );
-        g.compute(&tree, &mut p, &b);
-        let mut err: Vec<f64> = (0..n)
-            .map(|i| (p.acc[i] - reference.acc[i]).norm() / reference.acc[i].norm())
-            .collect();
-        err.sort_by(f64::total_cmp);
-        let (med, p99) = (err[n / 2], err[n * 99 / 100]);
-        let dphi = (0..n)
-            .map(|i| (p.gravity.potential[i] - reference.gravity.potential[i]).abs())
-            .fold(0.0, f64::max);
-        println!("periodic {order:?}: median {med:.2e}, p99 {p99:.2e}, max |dphi| {dphi:.2e}");
-        // Measured 2.3e-3, 2.4e-4, 6.0e-5: each order gains as in open boxes, which needs
-        // the correction expanded to the same order (a monopole-only Ewald term, as in
-        // GANDALF, would cap the octupole at the quadrupole's error).
-        let bound = match order {
-            Order::Monopole => 5e-3,
-            Order::Quadrupole => 1e-3,
-            Order::Octupole => 2.5e-4,
-        };
-        assert!(p99 < bound, "{order:?}: p99 {p99:.3e} >= {bound:e}");
-        p99s.push(p99);
+    // The cell-cell walk (`fmm`) takes the same minimum images and the same correction; it
+    // needs a smaller opening angle for the same error (its targets are boxes, not points).
+    for (method, theta) in [(Method::Tree, 0.4), (Method::Fmm, 0.3)] {
+        let mut p99s = Vec::new();
+        for order in [Order::Monopole, Order::Quadrupole, Order::Octupole] {
+            let mut p = parts.clone();
+            let mut g = Gravity::new(
+                Params {
+                    method,
+                    multipole: order,
+                    theta,
+                    ..base.clone()
+                },
+                PlummerLaw { eps2: EPS * EPS },
+            );
+            g.compute(&tree, &mut p, &b);
+            let mut err: Vec<f64> = (0..n)
+                .map(|i| (p.acc[i] - reference.acc[i]).norm() / reference.acc[i].norm())
+                .collect();
+            err.sort_by(f64::total_cmp);
+            let (med, p99) = (err[n / 2], err[n * 99 / 100]);
+            let dphi = (0..n)
+                .map(|i| (p.gravity.potential[i] - reference.gravity.potential[i]).abs())
+                .fold(0.0, f64::max);
+            println!(
+                "periodic {method:?} {order:?}: median {med:.2e}, p99 {p99:.2e}, max |dphi| {dphi:.2e}"
+            );
+            // Measured 2.3e-3, 2.4e-4, 6.0e-5: each order gains as in open boxes, which needs
+            // the correction expanded to the same order (a monopole-only Ewald term, as in
+            // GANDALF, would cap the octupole at the quadrupole's error).
+            let bound = match order {
+                Order::Monopole => 5e-3,
+                Order::Quadrupole => 1e-3,
+                Order::Octupole => 2.5e-4,
+            };
+            assert!(
+                p99 < bound,
+                "{method:?} {order:?}: p99 {p99:.3e} >= {bound:e}"
+            );
+            p99s.push(p99);
+        }
+        assert!(p99s[2] < 0.5 * p99s[1] && p99s[1] < 0.5 * p99s[0]);
     }
-    assert!(p99s[2] < 0.5 * p99s[1] && p99s[1] < 0.5 * p99s[0]);
     // Without the correction the minimum-image force alone is far off.
     let mut p = parts.clone();
     let mut g = Gravity::new(base.clone(), PlummerLaw { eps2: EPS * EPS });

@@ -1,5 +1,6 @@
 //! Local (Taylor) expansions about a target centre of the potential of multipole sources, for
-//! a smooth kernel given by its Cartesian derivatives: the periodic (Ewald) correction chi.
+//! a smooth kernel given by its Cartesian derivatives: the periodic (Ewald) correction chi, or
+//! the Newtonian Green's function (`green.rs`) in the cell-cell walk.
 //!
 //! With Cartesian multi-indices a, e (a = (a_x, a_y, a_z), |a| = a_x + a_y + a_z,
 //! a! = a_x! a_y! a_z!, y^e = y_x^e_x y_y^e_y y_z^e_z), a source of moments M_e = sum_j m_j y_j^e
@@ -11,6 +12,9 @@
 //! Phi(x0 + d) = sum_a C_a d^a / a!,      C_a = sum_e (-1)^|e| (M_e / e!) D_{a+e}(r0),
 //! a_k(x0 + d) = -sum_a C_{a + 1_k} d^a / a!.
 //! ```
+//!
+//! Moving the centre to x1 = x0 + t (Dehnen 2014, eq. 11; the L2L step of a fast multipole
+//! method) re-expands the same polynomial: C'_a = sum_{b >= a} C_b t^(b - a) / (b - a)!.
 //!
 //! The dipole vanishes about the centre of mass, so e runs over |e| = 0, 2, 3 (monopole,
 //! quadrupole, octupole sources). Terms are kept with |a| + |e| <= K: the truncation error in
@@ -43,6 +47,8 @@ pub struct LocalPlan {
     monomials: Vec<[u8; 3]>,
     /// For axis k and monomial a with |a| <= K - 1: the coefficient index of a + 1_k.
     gradient: [Vec<u8>; 3],
+    /// (a, b, exponents of b - a) for b >= a componentwise, |b| <= K: the terms of `shift`.
+    shifts: Vec<[u8; 5]>,
 }
 
 impl LocalPlan {
@@ -85,12 +91,50 @@ impl LocalPlan {
                 })
                 .collect()
         });
+        let mut shifts = Vec::new();
+        for &[a0, a1, a2] in &monomials {
+            for &[b0, b1, b2] in &monomials {
+                if b0 >= a0 && b1 >= a1 && b2 >= a2 {
+                    let (a, b) = (
+                        comp(a0 as usize, a1 as usize, a2 as usize),
+                        comp(b0 as usize, b1 as usize, b2 as usize),
+                    );
+                    shifts.push([a as u8, b as u8, b0 - a0, b1 - a1, b2 - a2]);
+                }
+            }
+        }
         Self {
             k,
             terms,
             monomials,
             gradient,
+            shifts,
         }
+    }
+
+    /// The coefficients of the same expansion about a centre moved by `t`.
+    #[inline]
+    pub fn shift(&self, c: &Coefficients, t: Vector<3>) -> Coefficients {
+        let pows = self.scaled_powers(t);
+        let mut out = [0.0; N_COMP];
+        for &[a, b, p0, p1, p2] in &self.shifts {
+            out[a as usize] +=
+                c[b as usize] * pows[0][p0 as usize] * pows[1][p1 as usize] * pows[2][p2 as usize];
+        }
+        out
+    }
+
+    /// d_axis^p / p! for p = 0..=K.
+    #[inline(always)]
+    fn scaled_powers(&self, d: Vector<3>) -> [[f64; MAX_ORDER + 1]; 3] {
+        let mut pows = [[0.0; MAX_ORDER + 1]; 3];
+        for axis in 0..3 {
+            pows[axis][0] = 1.0;
+            for p in 1..=self.k {
+                pows[axis][p] = pows[axis][p - 1] * d[axis] / p as f64;
+            }
+        }
+        pows
     }
 
     /// Source weights (-1)^|e| M_e / e! of a cell's moments, to the multipole `order`.
@@ -130,13 +174,7 @@ impl LocalPlan {
     /// Acceleration and potential of the expansion at offset `d` from its centre.
     #[inline]
     pub fn field(&self, c: &Coefficients, d: Vector<3>) -> (Vector<3>, f64) {
-        let mut pows = [[0.0; MAX_ORDER + 1]; 3];
-        for axis in 0..3 {
-            pows[axis][0] = 1.0;
-            for p in 1..=self.k {
-                pows[axis][p] = pows[axis][p - 1] * d[axis] / p as f64;
-            }
-        }
+        let pows = self.scaled_powers(d);
         let mut pot = 0.0;
         let mut acc = Vector::<3>::zero();
         let n_grad = self.gradient[0].len();
@@ -205,18 +243,21 @@ mod tests {
         out
     }
 
+    /// Four point masses (position, mass) in a cell of extent ~0.3.
+    const CLUSTER: [([f64; 3], f64); 4] = [
+        ([0.1, -0.2, 0.05], 1.0),
+        ([-0.15, 0.1, 0.2], 2.0),
+        ([0.05, 0.12, -0.3], 0.5),
+        ([0.0, 0.0, 0.1], 1.5),
+    ];
+
     #[test]
     fn expansion_reproduces_a_polynomial_kernel() {
         // Four point masses about their centre of mass s: the exact potential sum_j m_j
         // chi(x - x_j) against the local expansion at x0 of the cell's moments. The kernel has
         // degree 4, so an octupole cell leaves the hexadecapole term (|e| = 4) out and K = 5
         // keeps every other term: the difference is exactly the |e| = 4 part.
-        let pts = [
-            ([0.1, -0.2, 0.05], 1.0),
-            ([-0.15, 0.1, 0.2], 2.0),
-            ([0.05, 0.12, -0.3], 0.5),
-            ([0.0, 0.0, 0.1], 1.5),
-        ];
+        let pts = CLUSTER;
         let mo = Moments::of_points(pts.iter().map(|&(x, m)| (Vector(x), m)));
         let s = mo.com;
         let x0 = Vector([1.3, -0.7, 0.4]);
@@ -272,6 +313,128 @@ mod tests {
         let d = Vector([0.3, 0.1, -0.2]);
         let want = 2.0 * chi((x0 + d - Vector([0.1, 0.2, 0.3])).0);
         assert!((plan.field(&cp, d).1 - want).abs() < 1e-12 * want.abs());
+    }
+
+    /// M2L with the Newtonian Green's function: a cluster's moments expanded about a distant
+    /// centre reproduce its direct field there, the force's relative error below rho^K for
+    /// rho = (b + |d|) / |r0| (b the cluster's extent, d the target offset) and falling with K.
+    #[test]
+    fn newtonian_local_expansion_matches_the_direct_field() {
+        let green = crate::gravity::green::Green::new(MAX_ORDER);
+        let pts = CLUSTER;
+        let mo = Moments::of_points(pts.iter().map(|&(x, m)| (Vector(x), m)));
+        let x0 = Vector([3.0, -2.0, 1.5]);
+        let d = Vector([0.2, 0.1, -0.15]);
+        let rho = (mo.b_max + d.norm()) / (x0 - mo.com).norm();
+        let mut last = f64::INFINITY;
+        for (k, order) in [
+            (2, Order::Monopole),
+            (3, Order::Quadrupole),
+            (4, Order::Octupole),
+            (5, Order::Octupole),
+        ] {
+            let plan = LocalPlan::new(k, order);
+            let mut c = [0.0; N_COMP];
+            plan.add(
+                &mut c,
+                &LocalPlan::weights(&mo, order),
+                &green.derivatives(x0 - mo.com, 0.0),
+            );
+            let x = x0 + d;
+            let (mut exact, mut pot) = (Vector::<3>::zero(), 0.0);
+            for &(p, m) in &pts {
+                let r = x - Vector(p);
+                exact -= r * (m / r.norm().powi(3));
+                pot -= m / r.norm();
+            }
+            let (acc, phi) = plan.field(&c, d);
+            let err = (acc - exact).norm() / exact.norm();
+            // Measured 7.1e-3, 6.8e-4, 7.7e-5, 3.1e-5.
+            assert!(
+                err < rho.powi(k as i32),
+                "K = {k}: force error {err:.3e}, rho {rho:.3}"
+            );
+            assert!(
+                err < last,
+                "K = {k}: {err:.3e} not below the lower order's {last:.3e}"
+            );
+            assert!((phi - pot).abs() < rho.powi(k as i32 + 1) * pot.abs());
+            last = err;
+        }
+    }
+
+    /// Moving the centre re-expands the same polynomial: the field at every point is
+    /// unchanged to round-off, for every order.
+    #[test]
+    fn shifted_expansion_is_the_same_polynomial() {
+        for k in 1..=MAX_ORDER {
+            let plan = LocalPlan::new(k, Order::Octupole);
+            let mut c = [0.0; N_COMP];
+            for (j, cj) in c[..n_upto(k)].iter_mut().enumerate() {
+                *cj = ((j * 7919) % 113) as f64 / 50.0 - 1.1;
+            }
+            let t = Vector([0.3, -0.2, 0.15]);
+            let moved = plan.shift(&c, t);
+            for d in [[0.0, 0.0, 0.0], [0.1, 0.25, -0.3], [-0.4, 0.05, 0.2]] {
+                let d = Vector(d);
+                let (a0, p0) = plan.field(&c, d);
+                let (a1, p1) = plan.field(&moved, d - t);
+                assert!(
+                    (p0 - p1).abs() < 1e-13 * (1.0 + p0.abs()),
+                    "K = {k}: {p0} vs {p1}"
+                );
+                assert!((a0 - a1).norm() < 1e-13 * (1.0 + a0.norm()), "K = {k}");
+            }
+        }
+    }
+
+    /// The cost of the cell-cell walk's steps for octupole cells (K = 5): Green's function
+    /// derivatives, M2L, L2P and L2L. `cargo test --release --lib m2l_timing -- --ignored
+    /// --nocapture`.
+    #[test]
+    #[ignore = "timing"]
+    fn m2l_timing() {
+        let green = crate::gravity::green::Green::new(5);
+        let plan = LocalPlan::new(5, Order::Octupole);
+        let mo = Moments::of_points(
+            [
+                (Vector([0.1, 0.2, 0.0]), 1.0),
+                (Vector([-0.1, 0.0, 0.3]), 2.0),
+            ]
+            .into_iter(),
+        );
+        let w = LocalPlan::weights(&mo, Order::Octupole);
+        let mut c = [0.0; N_COMP];
+        let n = 1_000_000;
+        let t0 = std::time::Instant::now();
+        for i in 0..n {
+            let r = Vector([1.0 + i as f64 * 1e-7, 0.5, -0.3]);
+            let d = green.derivatives(r, 0.0);
+            std::hint::black_box(&d);
+        }
+        let t1 = std::time::Instant::now();
+        let d = green.derivatives(Vector([1.0, 0.5, -0.3]), 0.0);
+        for _ in 0..n {
+            plan.add(&mut c, std::hint::black_box(&w), &d);
+        }
+        let t2 = std::time::Instant::now();
+        for i in 0..n {
+            let x = plan.field(&c, Vector([i as f64 * 1e-7, 0.1, 0.2]));
+            std::hint::black_box(x);
+        }
+        let t3 = std::time::Instant::now();
+        for _ in 0..n {
+            c = plan.shift(std::hint::black_box(&c), Vector([1e-9, 0.0, 0.0]));
+        }
+        let t4 = std::time::Instant::now();
+        println!(
+            "green {:.1} ns, add {:.1} ns, field {:.1} ns, shift {:.1} ns, {}",
+            (t1 - t0).as_secs_f64() * 1e3,
+            (t2 - t1).as_secs_f64() * 1e3,
+            (t3 - t2).as_secs_f64() * 1e3,
+            (t4 - t3).as_secs_f64() * 1e3,
+            c[0]
+        );
     }
 
     #[test]

@@ -9,6 +9,7 @@
 pub mod ewald;
 pub mod external_field;
 pub mod fields;
+pub mod green;
 pub mod local;
 pub mod mac;
 pub mod module;
@@ -42,7 +43,8 @@ pub struct Params {
     /// Opening criterion.
     pub mac: Mac,
     /// Geometric opening angle (Barnes & Hut 1986): accept a cell of size l at distance d if
-    /// l / d < theta. Also used by the relative criteria on the first step.
+    /// l / d < theta. Also used by the relative criteria on the first step, and by `fmm`'s
+    /// cell-cell criterion (r_t + r_c) < theta |z_t - z_c| (Dehnen 2002).
     pub theta: f64,
     /// Error tolerance of the relative criteria (`salmon_warren`, `gadget`), as a fraction of
     /// the particle's previous acceleration.
@@ -54,7 +56,11 @@ pub struct Params {
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
+    /// Particle-cell walk: accepted cells are summed at each particle.
     Tree,
+    /// Fast multipole walk: cells accepted for a whole target node go into its local (Taylor)
+    /// expansion, shifted down the tree and evaluated at its particles; the rest as `Tree`.
+    Fmm,
     Direct,
 }
 

@@ -11,7 +11,8 @@ use rayon::prelude::*;
 
 use super::Params;
 use super::ewald::{Ewald, EwaldTerms};
-use super::local::{LocalPlan, N_COMP};
+use super::green::Green;
+use super::local::{Coefficients, LocalPlan, N_COMP, Weights};
 use super::mac::Criterion;
 use super::multipole::{Moments, Order, field};
 use super::softening::KernelGravity;
@@ -215,6 +216,9 @@ pub struct Stats {
     /// Target particles whose Ewald correction came from their group's local expansion (the
     /// rest, in leaves too large for one, summed the correction cells themselves).
     pub ewald_expanded: u64,
+    /// Cell-cell interactions of the `fmm` walk: one per target node and cell, each added to
+    /// the node's local expansion.
+    pub local_interactions: u64,
 }
 
 impl Stats {
@@ -235,7 +239,36 @@ pub struct Gravity<L: PairLaw> {
     /// of its local expansions.
     ewald: Option<Ewald>,
     ewald_plan: Option<LocalPlan>,
+    /// The `fmm` walk's expansions, and each node's source weights for them.
+    fmm: Option<Fmm>,
+    weights: Vec<Weights>,
 }
+
+/// What the cell-cell interactions of the `fmm` walk need: the local expansion's plan, the
+/// Green's function derivatives and the squared opening angle of the cell-cell criterion.
+struct Fmm {
+    plan: LocalPlan,
+    green: Green,
+    theta2: f64,
+}
+
+impl Fmm {
+    /// The local expansion of order K = the multipole's error power plus one (3, 4, 5 for
+    /// monopole, quadrupole, octupole). With K = the error power alone the target offset's
+    /// truncation, whose ratio (b_t / d) is as large as the sources', dominated the force error
+    /// (Plummer N = 1e4, quadrupole, theta = 0.3: worst relative error 1.5e-3 against 2.7e-4).
+    fn new(params: &Params) -> Self {
+        let k = params.multipole.error_power() + FMM_EXTRA_ORDER;
+        Self {
+            plan: LocalPlan::new(k, params.multipole),
+            green: Green::new(k),
+            theta2: params.theta * params.theta,
+        }
+    }
+}
+
+/// Orders of the `fmm` local expansion beyond the multipole's error power.
+const FMM_EXTRA_ORDER: usize = 1;
 
 /// Correction cells of the Ewald sum: a cell is used whole when its extent b_max is below
 /// this fraction of L/2, the distance from any separation in the fundamental cell to the
@@ -262,6 +295,8 @@ impl<L: PairLaw> Gravity<L> {
             sources: Vec::new(),
             ewald: None,
             ewald_plan: None,
+            fmm: None,
+            weights: Vec::new(),
         }
     }
 
@@ -295,6 +330,12 @@ impl<L: PairLaw> Gravity<L> {
                 .zip(&self.moments)
                 .map(|(node, mo)| WalkCell::new(node, mo, n_err)),
         );
+        self.weights.clear();
+        if self.fmm.is_some() {
+            let order = self.params.multipole;
+            self.weights
+                .extend(self.moments.iter().map(|mo| LocalPlan::weights(mo, order)));
+        }
     }
 
     fn load_sources<const D: usize>(&mut self, parts: &Particles<D>) {
@@ -358,7 +399,10 @@ impl<L: PairLaw> Gravity<L> {
         }
         let stats = match self.params.method {
             super::Method::Direct => self.direct(boundary, active, &mut out),
-            super::Method::Tree => {
+            super::Method::Tree | super::Method::Fmm => {
+                if self.params.method == super::Method::Fmm {
+                    self.fmm.get_or_insert_with(|| Fmm::new(&self.params));
+                }
                 let t0 = std::time::Instant::now();
                 self.build_moments(tree);
                 let t1 = std::time::Instant::now();
@@ -727,6 +771,8 @@ impl<L: PairLaw> Gravity<L> {
             eps2: self.law.cell_eps2(),
             boundary,
             periodic: boundary.any_periodic(),
+            fmm: self.fmm.as_ref(),
+            weights: &self.weights,
         };
         // Tasks: the subtrees met first below a size of n / (32 threads); each task re-walks
         // the path from the root to its subtree (cheap: a few nodes) so tasks are independent.
@@ -760,7 +806,7 @@ impl<L: PairLaw> Gravity<L> {
                 }
             }
         }
-        let (c, p) = tasks
+        let (c, p, l) = tasks
             .into_par_iter()
             .filter(|(path, _)| any_active[*path.last().unwrap() as usize])
             .map_init(TaskScratch::<D>::default, |scratch, (path, chunk)| {
@@ -769,14 +815,16 @@ impl<L: PairLaw> Gravity<L> {
                 scratch.checks.resize_with(depth, Vec::new);
                 scratch.defers.resize_with(depth, Vec::new);
                 scratch.levels.resize_with(depth, CellList::default);
+                scratch.locals.resize(depth, None);
                 scratch.checks[0].clear();
                 scratch.checks[0].push(0);
                 ctx.visit::<P>(0, 0, &path, scratch, chunk)
             })
-            .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+            .reduce(|| (0, 0, 0), |a, b| (a.0 + b.0, a.1 + b.1, a.2 + b.2));
         Stats {
             cell_interactions: c,
             particle_interactions: p,
+            local_interactions: l,
             ..Default::default()
         }
     }
@@ -817,6 +865,9 @@ struct TaskScratch<const D: usize> {
     direct: Vec<Source>,
     /// First slot of the task's output chunk.
     start: usize,
+    /// `fmm`: the local expansion of the target at each depth, about its centre of mass (the
+    /// second member), if any cell has entered it or an ancestor's.
+    locals: Vec<Option<(Coefficients, Vector<3>)>>,
 }
 
 /// What the hierarchical walk reads, shared by all tasks.
@@ -834,12 +885,18 @@ struct WalkCtx<'a, L: PairLaw, const D: usize> {
     eps2: f64,
     boundary: &'a Boundary<D>,
     periodic: bool,
+    /// The cell-cell interactions of the `fmm` walk (None: the particle-cell walk).
+    fmm: Option<&'a Fmm>,
+    /// Source weights per node (`fmm` only).
+    weights: &'a [Weights],
 }
 
 impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
-    /// Whether cell `c` may stand in for its particles for every particle of target `t`.
+    /// Whether every pair of a particle of target `t` and one of cell `c` lies beyond both
+    /// kernel supports (so the pair law is Newtonian or Plummer, as the cell expansions are)
+    /// and, in a periodic box, takes one and the same image.
     #[inline(always)]
-    fn accepts(&self, t: u32, c: u32) -> bool {
+    fn separated(&self, t: u32, c: u32) -> bool {
         let (tn, tc) = (&self.tree.nodes[t as usize], &self.cells[t as usize]);
         let cc = &self.cells[c as usize];
         let reach = tc.r_max.max(cc.r_max);
@@ -853,13 +910,46 @@ impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
         if !(d2_box > reach * reach) {
             return false;
         }
-        if self.periodic && straddles(tn, &self.tree.nodes[c as usize], b) {
+        !(self.periodic && straddles(tn, &self.tree.nodes[c as usize], b))
+    }
+
+    /// Whether cell `c` may enter the local expansion of target `t` (`fmm`): with z the
+    /// centres of mass and b the extents about them, (b_t + b_c) < theta |z_t - z_c| keeps both
+    /// the multipole and the local series convergent with error ~ theta^p (Dehnen 2002, J.
+    /// Comput. Phys. 179, 27, eq. 13, one theta for all cells). Geometric whatever `mac` says:
+    /// the relative criteria apply to the particle-cell interactions at the leaves.
+    #[inline(always)]
+    fn accepts_local(&self, t: u32, c: u32, theta2: f64) -> bool {
+        let (tc, cc) = (&self.cells[t as usize], &self.cells[c as usize]);
+        let r = self.local_offset(tc, cc);
+        let b = tc.b_max + cc.b_max;
+        b * b < theta2 * r.norm2() && self.separated(t, c)
+    }
+
+    /// z_t - z_c, the minimum image in a periodic box.
+    #[inline(always)]
+    fn local_offset(&self, tc: &WalkCell, cc: &WalkCell) -> Vector<3> {
+        let r = tc.com - cc.com;
+        if self.periodic {
+            min_image(r, self.boundary)
+        } else {
+            r
+        }
+    }
+
+    /// Whether cell `c` may stand in for its particles for every particle of target `t`.
+    #[inline(always)]
+    fn accepts(&self, t: u32, c: u32) -> bool {
+        if !self.separated(t, c) {
             return false;
         }
+        let (tn, cc) = (&self.tree.nodes[t as usize], &self.cells[c as usize]);
+        let b = self.boundary;
         let d2 = if self.periodic {
             let com = Vector::<D>::from_fn(|a| cc.com[a]);
             point_box_distance2(&com, &tn.lo, &tn.hi, b)
         } else {
+            let tc = &self.cells[t as usize];
             open_box_distance2::<D>(&cc.com, &cc.com, &tc.lo, &tc.hi)
         };
         // The criteria compare G-scaled cell terms with the physical |a_old| (G included).
@@ -879,7 +969,7 @@ impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
         path: &[u32],
         scratch: &mut TaskScratch<D>,
         out: &mut [(Vector<3>, f64)],
-    ) -> (u64, u64) {
+    ) -> (u64, u64, u64) {
         let tree = self.tree;
         let tc = self.cells[t as usize];
         let is_leaf = tc.first_child == NONE;
@@ -887,7 +977,17 @@ impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
             scratch.checks.resize_with(depth + 2, Vec::new);
             scratch.defers.resize_with(depth + 2, Vec::new);
             scratch.levels.resize_with(depth + 2, CellList::default);
+            scratch.locals.resize(depth + 2, None);
         }
+        // The local expansion inherited from the parent, moved to t's centre of mass (L2L).
+        let fmm = self.fmm;
+        scratch.locals[depth] = match (fmm, depth.checked_sub(1)) {
+            (Some(f), Some(up)) => scratch.locals[up]
+                .as_ref()
+                .map(|(c, z)| (f.plan.shift(c, tc.com - *z), tc.com)),
+            _ => None,
+        };
+        let mut n_local = 0u64;
         let mut check = std::mem::take(&mut scratch.checks[depth]);
         let mut defer = std::mem::take(&mut scratch.defers[depth]);
         defer.clear();
@@ -896,7 +996,19 @@ impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
         scratch.queue.clear();
         scratch.queue.append(&mut check);
         while let Some(c) = scratch.queue.pop() {
-            if self.accepts(t, c) {
+            if let Some(f) = fmm.filter(|f| self.accepts_local(t, c, f.theta2)) {
+                // M2L: the cell's multipoles into t's local expansion.
+                let r = self.local_offset(&tc, &self.cells[c as usize]);
+                let d = f.green.derivatives(r, self.eps2);
+                let (coef, _) = scratch.locals[depth].get_or_insert(([0.0; N_COMP], tc.com));
+                f.plan.add(coef, &self.weights[c as usize], &d);
+                n_local += 1;
+                continue;
+            }
+            // Under `fmm`, a cell that fails the cell-cell criterion at an internal target is
+            // passed to its children (which may take it into their expansions) rather than
+            // summed by every particle below.
+            if (is_leaf || fmm.is_none()) && self.accepts(t, c) {
                 scratch.levels[depth].push::<P>(&self.moments[c as usize]);
                 continue;
             }
@@ -928,7 +1040,10 @@ impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
                 }
                 targets += 1;
                 let si = self.sources[s];
-                let (mut acc, mut pot) = (Vector::<3>::zero(), 0.0);
+                let (mut acc, mut pot) = match (fmm, &scratch.locals[depth]) {
+                    (Some(f), Some((coef, z))) => f.plan.field(coef, si.pos - *z),
+                    _ => (Vector::<3>::zero(), 0.0),
+                };
                 for l in &scratch.levels[..=depth] {
                     let (a, p) = if self.periodic {
                         l.field::<P, true, D>(&si.pos, self.eps2, b)
@@ -945,9 +1060,13 @@ impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
                 };
                 out[s - scratch.start] = (acc + ad, pot + pd);
             }
-            (targets * n_cells, targets * scratch.direct.len() as u64)
+            (
+                targets * n_cells,
+                targets * scratch.direct.len() as u64,
+                n_local,
+            )
         } else {
-            let mut total = (0, 0);
+            let mut total = (0, 0, n_local);
             let on_path = depth + 1 < path.len();
             for child in children(tree, t) {
                 if (on_path && child != path[depth + 1]) || !self.any_active[child as usize] {
@@ -957,7 +1076,7 @@ impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
                 scratch.checks[depth + 1].clear();
                 scratch.checks[depth + 1].extend_from_slice(&defer);
                 let r = self.visit::<P>(child, depth + 1, path, scratch, out);
-                total = (total.0 + r.0, total.1 + r.1);
+                total = (total.0 + r.0, total.1 + r.1, total.2 + r.2);
             }
             total
         };
@@ -1054,7 +1173,10 @@ struct CellList {
     quad: [Vec<f64>; 6],
     /// Trace of Q.
     trace: Vec<f64>,
-    /// Octupole cells keep their full moments (the octupole sum is not lane-vectorised).
+    /// O in `sym3` order, and its traces t_a = O_ajj.
+    oct: [Vec<f64>; 10],
+    oct_trace: [Vec<f64>; 3],
+    /// Octupole cells also keep their full moments, for the scalar loops.
     full: Vec<Moments>,
 }
 
@@ -1064,6 +1186,8 @@ impl CellList {
         self.mass.clear();
         self.quad.iter_mut().for_each(Vec::clear);
         self.trace.clear();
+        self.oct.iter_mut().for_each(Vec::clear);
+        self.oct_trace.iter_mut().for_each(Vec::clear);
         self.full.clear();
     }
 
@@ -1077,13 +1201,20 @@ impl CellList {
             self.x[k].push(mo.com[k]);
         }
         self.mass.push(mo.mass);
-        if P == 2 {
+        if P >= 2 {
             for k in 0..6 {
                 self.quad[k].push(mo.quad[k]);
             }
             self.trace.push(mo.quad[0] + mo.quad[3] + mo.quad[5]);
         }
         if P == 3 {
+            let o = &mo.oct;
+            for (list, &v) in self.oct.iter_mut().zip(o) {
+                list.push(v);
+            }
+            self.oct_trace[0].push(o[0] + o[3] + o[5]);
+            self.oct_trace[1].push(o[1] + o[6] + o[8]);
+            self.oct_trace[2].push(o[2] + o[7] + o[9]);
             self.full.push(*mo);
         }
     }
@@ -1116,8 +1247,8 @@ impl CellList {
         b: &Boundary<D>,
     ) -> (Vector<3>, f64) {
         let n = self.len();
-        if P == 3 || WRAP {
-            // Octupole, or periodic minimum images: the plain per-cell loop.
+        if WRAP {
+            // Periodic minimum images: the plain per-cell loop.
             let mut a = Vector::<3>::zero();
             let mut p = 0.0;
             for j in 0..n {
@@ -1147,13 +1278,21 @@ impl CellList {
             let zs = &self.x[2][j0..j0 + LANES];
             let ms = &self.mass[j0..j0 + LANES];
             // Fixed-length slices: no bounds checks in the lane loop, so it vectorises.
-            let (qs, ts): ([&[f64]; 6], &[f64]) = if P == 2 {
+            let (qs, ts): ([&[f64]; 6], &[f64]) = if P >= 2 {
                 (
                     std::array::from_fn(|k| &self.quad[k][j0..j0 + LANES]),
                     &self.trace[j0..j0 + LANES],
                 )
             } else {
                 ([ms; 6], ms)
+            };
+            let (os, ots): ([&[f64]; 10], [&[f64]; 3]) = if P == 3 {
+                (
+                    std::array::from_fn(|k| &self.oct[k][j0..j0 + LANES]),
+                    std::array::from_fn(|k| &self.oct_trace[k][j0..j0 + LANES]),
+                )
+            } else {
+                ([ms; 10], [ms; 3])
             };
             for l in 0..LANES {
                 let (rx, ry, rz) = (xi[0] - xs[l], xi[1] - ys[l], xi[2] - zs[l]);
@@ -1166,7 +1305,7 @@ impl CellList {
                 let mut fy = -m * inv3 * ry;
                 let mut fz = -m * inv3 * rz;
                 let mut ph = -m * inv;
-                if P == 2 {
+                if P >= 2 {
                     let q = [qs[0][l], qs[1][l], qs[2][l], qs[3][l], qs[4][l], qs[5][l]];
                     let tr = ts[l];
                     let qx = q[0] * rx + q[1] * ry + q[2] * rz;
@@ -1181,6 +1320,29 @@ impl CellList {
                     fy -= c * ry - e * qy;
                     fz -= c * rz - e * qz;
                     ph -= 0.5 * (3.0 * rqr - s2 * tr) * inv5;
+                    if P == 3 {
+                        // multipole::field's octupole terms, O2_a = O_aij r_i r_j written out.
+                        let o: [f64; 10] = std::array::from_fn(|k| os[k][l]);
+                        let (xx, yy, zz) = (rx * rx, ry * ry, rz * rz);
+                        let (xy, xz, yz) = (2.0 * rx * ry, 2.0 * rx * rz, 2.0 * ry * rz);
+                        let o2x =
+                            o[0] * xx + o[3] * yy + o[5] * zz + o[1] * xy + o[2] * xz + o[4] * yz;
+                        let o2y =
+                            o[1] * xx + o[6] * yy + o[8] * zz + o[3] * xy + o[4] * xz + o[7] * yz;
+                        let o2z =
+                            o[2] * xx + o[7] * yy + o[9] * zz + o[4] * xy + o[5] * xz + o[8] * yz;
+                        let o3 = o2x * rx + o2y * ry + o2z * rz;
+                        let (tx, ty, tz) = (ots[0][l], ots[1][l], ots[2][l]);
+                        let tr_r = tx * rx + ty * ry + tz * rz;
+                        let inv9 = inv7 * inv2;
+                        let radial = (105.0 * o3 - 45.0 * s2 * tr_r) * inv9;
+                        let (c2, c4) = (45.0 * s2 * inv9, 9.0 * s2 * s2 * inv9);
+                        let sixth = 1.0 / 6.0;
+                        fx -= (radial * rx - c2 * o2x + c4 * tx) * sixth;
+                        fy -= (radial * ry - c2 * o2y + c4 * ty) * sixth;
+                        fz -= (radial * rz - c2 * o2z + c4 * tz) * sixth;
+                        ph -= (15.0 * o3 - 9.0 * s2 * tr_r) * inv7 * sixth;
+                    }
                 }
                 ax[l] += fx;
                 ay[l] += fy;

@@ -86,7 +86,7 @@ impl<const D: usize> StarsModule<D> {
             }
         }
         let mut module = Self::with_stars(params, sinks, g, kernel, stars);
-        if gravity.method == crate::gravity::Method::Tree {
+        if gravity.method != crate::gravity::Method::Direct {
             module.tree_coupling = Some(Criterion {
                 mac: gravity.mac,
                 order: gravity.multipole,
