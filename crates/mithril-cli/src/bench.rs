@@ -487,10 +487,9 @@ impl GravitySetup {
 /// Tree gravity on a Plummer sphere, three ways on the same particles and tree: the
 /// particle-cell walk (`tree`) with quadrupole and with octupole cells, GADGET relative
 /// criterion, its tolerance tuned; and the cell-cell walk (`fmm`, octupole, its opening angle
-/// tuned). Each setting is tuned,
-/// loosest first, to the first value whose 99th-percentile force error against direct
-/// summation, on a sample of 2000 particles, is at most 1e-3 (or fixed by `fixed_tolerance` and
-/// `fixed_theta`, for scaling at constant settings). The timed evaluation (best of `repeats`)
+/// tuned). Each setting is tuned, loosest first, to the first value whose 99th-percentile force
+/// error against direct summation, on a sample of 2000 particles, is at most 1e-3 (or fixed by
+/// `fixed_tolerance` and `fixed_theta`, for scaling at constant settings). The timed evaluation (best of `repeats`)
 /// includes the tree build and the cell moments; its phases are printed after it.
 pub fn run_gravity(
     sizes: &[usize],
