@@ -372,11 +372,13 @@ fn periodic_tree_matches_periodic_direct() {
 /// distribution, against direct summation with the table's Ewald correction per pair at a
 /// sample of 400 particles. The quadrupole and octupole bounds are those of the N = 4096 test,
 /// where leaves are too large for the expansion and each particle sums the cells itself.
-/// Measured: quadrupole p99 5.7e-4, octupole 1.3e-4 (5.55e-4 and 1.30e-4 with per-particle
-/// correction sums, 3.3-3.8x slower). Long tier, about 2 minutes on two threads:
+/// Measured: quadrupole p99 6.1e-4, octupole 1.3e-4 with the sources imaged about each group
+/// centre (5.7e-4 and 1.3e-4 when the sources near a group's faces were summed per particle,
+/// 2.3x and 1.6x slower; 5.55e-4 and 1.30e-4 with per-particle sums throughout, 3.3-3.8x
+/// slower again). Long tier, about 1.5 minutes on two threads:
 /// `cargo test --release -- --ignored periodic_tree_with`.
 #[test]
-#[ignore = "long tier: N = 65536 periodic gravity, about 2 minutes"]
+#[ignore = "long tier: N = 65536 periodic gravity, about 1.5 minutes"]
 fn periodic_tree_with_expanded_correction_matches_sampled_direct_sum() {
     use mithril::gravity::ewald::Ewald;
     let n = 65536;

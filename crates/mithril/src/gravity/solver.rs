@@ -242,6 +242,11 @@ pub struct Gravity<L: PairLaw> {
     /// The `fmm` walk's expansions, and each node's source weights for them.
     fmm: Option<Fmm>,
     weights: Vec<Weights>,
+    /// Per node, in a periodic cube with the Ewald correction: the centre of the Ewald target
+    /// group the node lies in (at or below it), for groups small enough to share one local
+    /// expansion of the correction; empty otherwise. Below such a centre g every source
+    /// particle is taken at its image nearest g, by the walk and the correction alike.
+    anchors: Vec<Option<Vector<3>>>,
 }
 
 /// What the cell-cell interactions of the `fmm` walk need: the local expansion's plan, the
@@ -297,6 +302,7 @@ impl<L: PairLaw> Gravity<L> {
             ewald_plan: None,
             fmm: None,
             weights: Vec::new(),
+            anchors: Vec::new(),
         }
     }
 
@@ -406,6 +412,22 @@ impl<L: PairLaw> Gravity<L> {
                 let t0 = std::time::Instant::now();
                 self.build_moments(tree);
                 let t1 = std::time::Instant::now();
+                self.anchors.clear();
+                if let Some(ewald) = self.ewald.as_ref().filter(|_| periodic.is_some()) {
+                    self.anchors.resize(tree.nodes.len(), None);
+                    for (g, expand) in ewald_groups(tree, EWALD_GROUP * ewald.box_len()) {
+                        if expand {
+                            let node = &tree.nodes[g as usize];
+                            let centre = (pad(&node.lo) + pad(&node.hi)) * 0.5;
+                            let end = if node.next == NONE {
+                                tree.nodes.len()
+                            } else {
+                                node.next as usize
+                            };
+                            self.anchors[g as usize..end].fill(Some(centre));
+                        }
+                    }
+                }
                 let mut stats = self.walk(tree, parts, boundary, active, &mut out);
                 let t2 = std::time::Instant::now();
                 if periodic.is_some() {
@@ -506,11 +528,18 @@ impl<L: PairLaw> Gravity<L> {
     /// Correction cells are the largest nodes with b_max < EWALD_CELL L/2 (leaves otherwise).
     ///
     /// chi is smooth on the scale of the box, so the cells' sum is expanded once about each
-    /// target group's centre (`local.rs`, order K = the table's `max_order`): one table
+    /// target group's centre g (`local.rs`, order K = the table's `max_order`): one table
     /// evaluation per group and cell instead of one per particle and cell. Target groups are
     /// the largest nodes whose half-diagonal is below EWALD_GROUP L; a leaf larger than that
-    /// has its particles sum the cells one by one. Returns the number of particles served by
-    /// an expansion.
+    /// has its particles sum the cells one by one, at their own minimum images.
+    ///
+    /// Within an expanded group every source is taken at its image nearest g, not nearest
+    /// each particle, and the walk does the same (`Gravity::anchors`): the pair's Newtonian
+    /// part and its correction then use one image, whose sum is the periodic interaction
+    /// whichever image it is, and chi continued past the faces stays smooth over the group
+    /// (its nearest singularity, another image, is at least L/2 from any minimum image). So no
+    /// source near g's faces needs summing per particle. Returns the number of particles
+    /// served by an expansion.
     fn ewald_correction<const D: usize>(
         &self,
         tree: &Tree<D>,
@@ -522,70 +551,133 @@ impl<L: PairLaw> Gravity<L> {
         let (Some(ewald), Some(plan)) = (self.ewald.as_ref(), self.ewald_plan.as_ref()) else {
             return 0;
         };
-        let group_limit = EWALD_GROUP * ewald.box_len();
         let mut groups = Vec::new();
         let mut rest = out;
+        for (g, expand) in ewald_groups(tree, EWALD_GROUP * ewald.box_len()) {
+            let (head, tail) = rest.split_at_mut(tree.nodes[g as usize].count as usize);
+            groups.push((g, expand, head));
+            rest = tail;
+        }
+        let order = self.params.multipole;
+        groups
+            .into_par_iter()
+            .with_min_len(COSTLY_ITEMS)
+            .filter(|(g, _, _)| tree.nodes[*g as usize].range().any(is_active))
+            .map_init(EwaldSources::default, |src, (g, expand, chunk)| {
+                let group = &tree.nodes[g as usize];
+                let lo = pad(&group.lo);
+                let hi = pad(&group.hi);
+                let centre = (lo + hi) * 0.5;
+                let range = group.range();
+                if !expand {
+                    // Each particle sums the group's cells and points itself.
+                    self.ewald_sources(tree, &lo, &hi, boundary, ewald.box_len(), src);
+                    src.near.append(&mut src.cells);
+                    src.exact.append(&mut src.points);
+                    for (o, s) in chunk.iter_mut().zip(range) {
+                        if is_active(s) {
+                            let (a, p) =
+                                self.ewald_at(tree, ewald, &self.sources[s].pos, boundary, src);
+                            o.0 += a;
+                            o.1 += p;
+                        }
+                    }
+                    return 0;
+                }
+                // Every source at its image nearest the centre, as the walk takes it below an
+                // anchor: the correction chi continued across the faces is smooth over the group.
+                self.ewald_sources_about(tree, &centre, boundary, ewald.box_len(), src);
+                let mut c = [0.0; N_COMP];
+                let at = |x: Vector<3>| ewald.eval_all(ewald.wrap(min_image(centre - x, boundary)));
+                for &(x, m) in src.points.iter() {
+                    plan.add_point(&mut c, m, &at(x));
+                }
+                for &k in src.cells.iter() {
+                    let mo = &self.moments[k as usize];
+                    plan.add(&mut c, &LocalPlan::weights(mo, order), &at(mo.com));
+                }
+                for mo in src.parts.iter() {
+                    plan.add(&mut c, &LocalPlan::weights(mo, order), &at(mo.com));
+                }
+                let mut expanded = 0u64;
+                for (o, s) in chunk.iter_mut().zip(range) {
+                    if is_active(s) {
+                        expanded += 1;
+                        let (a, p) = plan.field(&c, self.sources[s].pos - centre);
+                        o.0 += a;
+                        o.1 += p;
+                    }
+                }
+                expanded
+            })
+            .sum()
+    }
+
+    /// The Ewald correction sources seen from the point `g`, each at its image nearest g:
+    /// compact cells (b_max < EWALD_CELL L/2) that do not straddle g's minimum-image faces
+    /// (`cells`, or `points` for coincident particles); a compact leaf that does is split into
+    /// its members' image classes, each one cell (`parts`) if still compact; and the particles
+    /// of larger leaves (`points`).
+    fn ewald_sources_about<const D: usize>(
+        &self,
+        tree: &Tree<D>,
+        g: &Vector<3>,
+        boundary: &Boundary<D>,
+        box_len: f64,
+        src: &mut EwaldSources,
+    ) {
+        let limit = EWALD_CELL * 0.5 * box_len;
+        src.clear();
         let mut k = 0u32;
         while k != NONE {
             let node = &tree.nodes[k as usize];
-            let half_diagonal = 0.5 * (node.hi - node.lo).norm();
-            if node.is_leaf() || half_diagonal <= group_limit {
-                let (head, tail) = rest.split_at_mut(node.count as usize);
-                groups.push((k, head));
-                rest = tail;
+            let mo = &self.moments[k as usize];
+            let compact = mo.b_max < limit;
+            let straddles =
+                compact && boxes_straddle(g, g, &pad(&node.lo), &pad(&node.hi), boundary);
+            if compact && !straddles {
+                if mo.b_max == 0.0 {
+                    src.points.push((mo.com, mo.mass));
+                } else {
+                    src.cells.push(k);
+                }
+                k = node.next;
+            } else if node.is_leaf() {
+                let members = &self.sources[node.range()];
+                if straddles {
+                    // Image classes: the members' images nearest g, one cell per class.
+                    src.class.clear();
+                    src.class.extend(members.iter().map(|s| {
+                        let x = *g - min_image(*g - s.pos, boundary);
+                        (x, s.mass)
+                    }));
+                    src.class.sort_unstable_by_key(|&(x, _)| {
+                        image_key(&x, &node.lo, &node.hi, boundary)
+                    });
+                    let mut rest = &src.class[..];
+                    while let Some(&(x0, _)) = rest.first() {
+                        let key = image_key(&x0, &node.lo, &node.hi, boundary);
+                        let n = rest
+                            .iter()
+                            .take_while(|(x, _)| image_key(x, &node.lo, &node.hi, boundary) == key)
+                            .count();
+                        let (run, tail) = rest.split_at(n);
+                        let cell = Moments::of_points(run.iter().copied());
+                        if cell.b_max < limit {
+                            src.parts.push(cell);
+                        } else {
+                            src.points.extend_from_slice(run);
+                        }
+                        rest = tail;
+                    }
+                } else {
+                    src.points.extend(members.iter().map(|s| (s.pos, s.mass)));
+                }
                 k = node.next;
             } else {
                 k = node.first_child;
             }
         }
-        groups
-            .into_par_iter()
-            .with_min_len(COSTLY_ITEMS)
-            .filter(|(g, _)| tree.nodes[*g as usize].range().any(is_active))
-            .map_init(EwaldSources::default, |src, (g, chunk)| {
-                let group = &tree.nodes[g as usize];
-                let lo = pad(&group.lo);
-                let hi = pad(&group.hi);
-                self.ewald_sources(tree, &lo, &hi, boundary, ewald.box_len(), src);
-                let expand = 0.5 * (hi - lo).norm() <= group_limit;
-                let centre = (lo + hi) * 0.5;
-                let mut c = [0.0; N_COMP];
-                if expand {
-                    for &(x, m) in src.points.iter() {
-                        let d = ewald.eval_all(ewald.wrap(min_image(centre - x, boundary)));
-                        plan.add_point(&mut c, m, &d);
-                    }
-                    for &k in src.cells.iter() {
-                        let mo = &self.moments[k as usize];
-                        let d = ewald.eval_all(ewald.wrap(min_image(centre - mo.com, boundary)));
-                        plan.add(&mut c, &LocalPlan::weights(mo, self.params.multipole), &d);
-                    }
-                } else {
-                    // Each particle sums the group's cells and points itself.
-                    src.near.append(&mut src.cells);
-                    src.exact.append(&mut src.points);
-                }
-                let mut expanded = 0u64;
-                for (o, s) in chunk.iter_mut().zip(group.range()) {
-                    if !is_active(s) {
-                        continue;
-                    }
-                    let xi = self.sources[s].pos;
-                    let (mut acc, mut pot) = if expand {
-                        expanded += 1;
-                        plan.field(&c, xi - centre)
-                    } else {
-                        (Vector::<3>::zero(), 0.0)
-                    };
-                    let (a, p) = self.ewald_at(tree, ewald, &xi, boundary, src);
-                    acc += a;
-                    pot += p;
-                    o.0 += acc;
-                    o.1 += pot;
-                }
-                expanded
-            })
-            .sum()
     }
 
     /// The Ewald correction sources of a target box [lo, hi]: compact cells (b_max <
@@ -773,6 +865,7 @@ impl<L: PairLaw> Gravity<L> {
             periodic: boundary.any_periodic(),
             fmm: self.fmm.as_ref(),
             weights: &self.weights,
+            anchors: &self.anchors,
         };
         // Tasks: the subtrees met first below a size of n / (32 threads); each task re-walks
         // the path from the root to its subtree (cheap: a few nodes) so tasks are independent.
@@ -889,6 +982,9 @@ struct WalkCtx<'a, L: PairLaw, const D: usize> {
     fmm: Option<&'a Fmm>,
     /// Source weights per node (`fmm` only).
     weights: &'a [Weights],
+    /// Per node, the Ewald group centre its sources are imaged about (`Gravity::anchors`;
+    /// empty: none).
+    anchors: &'a [Option<Vector<3>>],
 }
 
 impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
@@ -901,6 +997,12 @@ impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
         let cc = &self.cells[c as usize];
         let reach = tc.r_max.max(cc.r_max);
         let b = self.boundary;
+        if let Some(g) = self.anchor(t) {
+            // One image for all of c, the one nearest the group centre g.
+            let s = self.image(t, cc) - cc.com;
+            let d2_box = open_box_distance2::<D>(&tc.lo, &tc.hi, &(cc.lo + s), &(cc.hi + s));
+            return d2_box > reach * reach && !boxes_straddle(&g, &g, &cc.lo, &cc.hi, b);
+        }
         let d2_box = if self.periodic {
             let cn = &self.tree.nodes[c as usize];
             box_box_distance2(&tn.lo, &tn.hi, &cn.lo, &cn.hi, b)
@@ -913,6 +1015,24 @@ impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
         !(self.periodic && straddles(tn, &self.tree.nodes[c as usize], b))
     }
 
+    /// The Ewald group centre target `t` images its sources about, if any.
+    #[inline(always)]
+    fn anchor(&self, t: u32) -> Option<Vector<3>> {
+        self.anchors.get(t as usize).copied().flatten()
+    }
+
+    /// Where target `t` sees the centre of mass of cell `cc`: in a periodic box, at the image
+    /// nearest t's anchor, or else nearest t's centre of mass (the image of every member of a
+    /// cell that does not straddle t's faces).
+    #[inline(always)]
+    fn image(&self, t: u32, cc: &WalkCell) -> Vector<3> {
+        if !self.periodic {
+            return cc.com;
+        }
+        let g = self.anchor(t).unwrap_or(self.cells[t as usize].com);
+        g - min_image(g - cc.com, self.boundary)
+    }
+
     /// Whether cell `c` may enter the local expansion of target `t` (`fmm`): with z the
     /// centres of mass and b the extents about them, (b_t + b_c) < theta |z_t - z_c| keeps both
     /// the multipole and the local series convergent with error ~ theta^p (Dehnen 2002, J.
@@ -921,20 +1041,9 @@ impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
     #[inline(always)]
     fn accepts_local(&self, t: u32, c: u32, theta2: f64) -> bool {
         let (tc, cc) = (&self.cells[t as usize], &self.cells[c as usize]);
-        let r = self.local_offset(tc, cc);
+        let r = tc.com - self.image(t, cc);
         let b = tc.b_max + cc.b_max;
         b * b < theta2 * r.norm2() && self.separated(t, c)
-    }
-
-    /// z_t - z_c, the minimum image in a periodic box.
-    #[inline(always)]
-    fn local_offset(&self, tc: &WalkCell, cc: &WalkCell) -> Vector<3> {
-        let r = tc.com - cc.com;
-        if self.periodic {
-            min_image(r, self.boundary)
-        } else {
-            r
-        }
     }
 
     /// Whether cell `c` may stand in for its particles for every particle of target `t`.
@@ -945,7 +1054,11 @@ impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
         }
         let (tn, cc) = (&self.tree.nodes[t as usize], &self.cells[c as usize]);
         let b = self.boundary;
-        let d2 = if self.periodic {
+        let d2 = if self.anchor(t).is_some() {
+            let com = self.image(t, cc);
+            let tc = &self.cells[t as usize];
+            open_box_distance2::<D>(&com, &com, &tc.lo, &tc.hi)
+        } else if self.periodic {
             let com = Vector::<D>::from_fn(|a| cc.com[a]);
             point_box_distance2(&com, &tn.lo, &tn.hi, b)
         } else {
@@ -998,7 +1111,7 @@ impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
         while let Some(c) = scratch.queue.pop() {
             if let Some(f) = fmm.filter(|f| self.accepts_local(t, c, f.theta2)) {
                 // M2L: the cell's multipoles into t's local expansion.
-                let r = self.local_offset(&tc, &self.cells[c as usize]);
+                let r = tc.com - self.image(t, &self.cells[c as usize]);
                 let d = f.green.derivatives(r, self.eps2);
                 let (coef, _) = scratch.locals[depth].get_or_insert(([0.0; N_COMP], tc.com));
                 f.plan.add(coef, &self.weights[c as usize], &d);
@@ -1009,14 +1122,23 @@ impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
             // passed to its children (which may take it into their expansions) rather than
             // summed by every particle below.
             if (is_leaf || fmm.is_none()) && self.accepts(t, c) {
-                scratch.levels[depth].push::<P>(&self.moments[c as usize]);
+                let com = self.image(t, &self.cells[c as usize]);
+                scratch.levels[depth].push::<P>(&self.moments[c as usize], com);
                 continue;
             }
             let cc = &self.cells[c as usize];
             if cc.first_child == NONE {
                 if is_leaf {
                     let r = cc.start as usize..(cc.start + cc.count) as usize;
-                    scratch.direct.extend_from_slice(&self.sources[r]);
+                    match self.anchor(t) {
+                        Some(g) => scratch
+                            .direct
+                            .extend(self.sources[r].iter().map(|s| Source {
+                                pos: g - min_image(g - s.pos, self.boundary),
+                                ..*s
+                            })),
+                        None => scratch.direct.extend_from_slice(&self.sources[r]),
+                    }
                 } else {
                     defer.push(c);
                 }
@@ -1045,15 +1167,12 @@ impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
                     _ => (Vector::<3>::zero(), 0.0),
                 };
                 for l in &scratch.levels[..=depth] {
-                    let (a, p) = if self.periodic {
-                        l.field::<P, true, D>(&si.pos, self.eps2, b)
-                    } else {
-                        l.field::<P, false, D>(&si.pos, self.eps2, b)
-                    };
+                    let (a, p) = l.field::<P>(&si.pos, self.eps2);
                     acc += a;
                     pot += p;
                 }
-                let (ad, pd) = if self.periodic {
+                // Below an anchor the direct list holds the images already.
+                let (ad, pd) = if self.periodic && self.anchor(t).is_none() {
                     self.law.sum_direct::<true, D>(&si, &scratch.direct, b)
                 } else {
                     self.law.sum_direct::<false, D>(&si, &scratch.direct, b)
@@ -1165,7 +1284,7 @@ impl WalkCell {
 const LANES: usize = 8;
 
 /// Accepted cells of one group walk, structure of arrays so the per-particle sum over them
-/// runs in SIMD lanes.
+/// runs in SIMD lanes. Positions are the images the target sees (in a periodic box).
 #[derive(Default)]
 struct CellList {
     x: [Vec<f64>; 3],
@@ -1196,9 +1315,10 @@ impl CellList {
     }
 
     #[inline(always)]
-    fn push<const P: usize>(&mut self, mo: &Moments) {
+    /// Appends cell `mo`, its centre of mass taken at `com` (the image the target sees).
+    fn push<const P: usize>(&mut self, mo: &Moments, com: Vector<3>) {
         for k in 0..3 {
-            self.x[k].push(mo.com[k]);
+            self.x[k].push(com[k]);
         }
         self.mass.push(mo.mass);
         if P >= 2 {
@@ -1240,32 +1360,8 @@ impl CellList {
     /// `multipole::field`), `LANES` cells at a time with one accumulator per lane so the
     /// compiler can vectorise without reordering any sum.
     #[inline(always)]
-    fn field<const P: usize, const WRAP: bool, const D: usize>(
-        &self,
-        xi: &Vector<3>,
-        eps2: f64,
-        b: &Boundary<D>,
-    ) -> (Vector<3>, f64) {
+    fn field<const P: usize>(&self, xi: &Vector<3>, eps2: f64) -> (Vector<3>, f64) {
         let n = self.len();
-        if WRAP {
-            // Periodic minimum images: the plain per-cell loop.
-            let mut a = Vector::<3>::zero();
-            let mut p = 0.0;
-            for j in 0..n {
-                let mut r = Vector([
-                    xi[0] - self.x[0][j],
-                    xi[1] - self.x[1][j],
-                    xi[2] - self.x[2][j],
-                ]);
-                if WRAP {
-                    r = min_image(r, b);
-                }
-                let (aj, pj) = field(&self.moments_at::<P>(j), r, eps2, order_of(P));
-                a += aj;
-                p += pj;
-            }
-            return (a, p);
-        }
         let mut ax = [0.0; LANES];
         let mut ay = [0.0; LANES];
         let mut az = [0.0; LANES];
@@ -1461,6 +1557,10 @@ struct EwaldSources {
     near: Vec<u32>,
     exact: Vec<(Vector<3>, f64)>,
     stack: Vec<u32>,
+    /// Image classes of straddling leaves, as cells (`ewald_sources_about`), and the scratch
+    /// of imaged members they are made from.
+    parts: Vec<Moments>,
+    class: Vec<(Vector<3>, f64)>,
 }
 
 impl EwaldSources {
@@ -1469,7 +1569,49 @@ impl EwaldSources {
         self.points.clear();
         self.near.clear();
         self.exact.clear();
+        self.parts.clear();
     }
+}
+
+/// The target groups of the Ewald correction, in tree order, covering every slot once: the
+/// largest nodes whose half-diagonal is at most `limit`, and the leaves larger than that. The
+/// flag says whether the group is small enough to share one local expansion.
+fn ewald_groups<const D: usize>(tree: &Tree<D>, limit: f64) -> Vec<(u32, bool)> {
+    let mut groups = Vec::new();
+    let mut k = 0u32;
+    while k != NONE {
+        let node = &tree.nodes[k as usize];
+        let small = 0.5 * (node.hi - node.lo).norm() <= limit;
+        if node.is_leaf() || small {
+            groups.push((k, small));
+            k = node.next;
+        } else {
+            k = node.first_child;
+        }
+    }
+    groups
+}
+
+/// Which periodic image of a node's box [lo, hi] the point `x` (an image of a member) lies in:
+/// per periodic axis, below, inside or above the box, packed in base 3.
+fn image_key<const D: usize>(
+    x: &Vector<3>,
+    lo: &Vector<D>,
+    hi: &Vector<D>,
+    b: &Boundary<D>,
+) -> u32 {
+    let mut key = 0;
+    for k in 0..D {
+        let side = if !b.is_periodic(k) {
+            1
+        } else {
+            let l = b.hi[k] - b.lo[k];
+            let centre = 0.5 * (lo[k] + hi[k]);
+            ((x[k] - centre) / l).round() as i64 + 1
+        };
+        key = 3 * key + side.clamp(0, 2) as u32;
+    }
+    key
 }
 
 /// The expansion order of the walk's const parameter P (0, 2 or 3).
