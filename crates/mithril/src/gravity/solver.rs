@@ -1314,8 +1314,8 @@ impl CellList {
         self.mass.len()
     }
 
-    #[inline(always)]
     /// Appends cell `mo`, its centre of mass taken at `com` (the image the target sees).
+    #[inline(always)]
     fn push<const P: usize>(&mut self, mo: &Moments, com: Vector<3>) {
         for k in 0..3 {
             self.x[k].push(com[k]);
