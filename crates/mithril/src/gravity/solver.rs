@@ -247,6 +247,21 @@ pub struct Gravity<L: PairLaw> {
     /// expansion of the correction; empty otherwise. Below such a centre g every source
     /// particle is taken at its image nearest g, by the walk and the correction alike.
     anchors: Vec<Option<Vector<3>>>,
+    /// With anchors: the members of each leaf too large to be one correction cell, split into
+    /// compact clusters (`Cluster`), and each node's range of them (empty for other nodes).
+    clusters: Vec<Cluster>,
+    cluster_members: Vec<(Vector<3>, f64)>,
+    leaf_clusters: Vec<std::ops::Range<u32>>,
+}
+
+/// Part of a leaf's members that is compact enough to be one Ewald correction cell: its
+/// moments, bounding box, and range in `Gravity::cluster_members`.
+#[derive(Clone, Copy)]
+struct Cluster {
+    moments: Moments,
+    lo: Vector<3>,
+    hi: Vector<3>,
+    members: (u32, u32),
 }
 
 /// What the cell-cell interactions of the `fmm` walk need: the local expansion's plan, the
@@ -303,6 +318,9 @@ impl<L: PairLaw> Gravity<L> {
             fmm: None,
             weights: Vec::new(),
             anchors: Vec::new(),
+            clusters: Vec::new(),
+            cluster_members: Vec::new(),
+            leaf_clusters: Vec::new(),
         }
     }
 
@@ -341,6 +359,34 @@ impl<L: PairLaw> Gravity<L> {
             let order = self.params.multipole;
             self.weights
                 .extend(self.moments.iter().map(|mo| LocalPlan::weights(mo, order)));
+        }
+    }
+
+    /// Splits the members of every leaf with b_max >= `limit` into compact clusters (b_max <
+    /// `limit`, or single particles) by recursive halving along the longest side of their box,
+    /// so that sparse regions enter the Ewald expansions as cells rather than particle by
+    /// particle.
+    fn build_clusters<const D: usize>(&mut self, tree: &Tree<D>, limit: f64) {
+        self.clusters.clear();
+        self.cluster_members.clear();
+        self.leaf_clusters.clear();
+        self.leaf_clusters.resize(tree.nodes.len(), 0..0);
+        for (k, node) in tree.nodes.iter().enumerate() {
+            if !node.is_leaf() || self.moments[k].b_max < limit {
+                continue;
+            }
+            let first = self.clusters.len() as u32;
+            let start = self.cluster_members.len();
+            self.cluster_members
+                .extend(self.sources[node.range()].iter().map(|s| (s.pos, s.mass)));
+            let end = self.cluster_members.len();
+            split_cluster(
+                &mut self.cluster_members,
+                start..end,
+                limit,
+                &mut self.clusters,
+            );
+            self.leaf_clusters[k] = first..self.clusters.len() as u32;
         }
     }
 
@@ -427,6 +473,8 @@ impl<L: PairLaw> Gravity<L> {
                             self.anchors[g as usize..end].fill(Some(centre));
                         }
                     }
+                    let limit = EWALD_CELL * 0.5 * ewald.box_len();
+                    self.build_clusters(tree, limit);
                 }
                 let mut stats = self.walk(tree, parts, boundary, active, &mut out);
                 let t2 = std::time::Instant::now();
@@ -616,8 +664,9 @@ impl<L: PairLaw> Gravity<L> {
     /// The Ewald correction sources seen from the point `g`, each at its image nearest g:
     /// compact cells (b_max < EWALD_CELL L/2) that do not straddle g's minimum-image faces
     /// (`cells`, or `points` for coincident particles); a compact leaf that does is split into
-    /// its members' image classes, each one cell (`parts`) if still compact; and the particles
-    /// of larger leaves (`points`).
+    /// its members' image classes, each one cell (`parts`) if still compact; and the compact
+    /// clusters of larger leaves (`Gravity::build_clusters`; `parts`, or `points` if one
+    /// straddles or is a single particle).
     fn ewald_sources_about<const D: usize>(
         &self,
         tree: &Tree<D>,
@@ -671,7 +720,22 @@ impl<L: PairLaw> Gravity<L> {
                         rest = tail;
                     }
                 } else {
-                    src.points.extend(members.iter().map(|s| (s.pos, s.mass)));
+                    // A leaf too large for one cell: its compact clusters, each whole unless
+                    // it straddles g's faces.
+                    let range = self.leaf_clusters.get(k as usize).cloned().unwrap_or(0..0);
+                    if range.is_empty() {
+                        src.points.extend(members.iter().map(|s| (s.pos, s.mass)));
+                    }
+                    for cl in &self.clusters[range.start as usize..range.end as usize] {
+                        let run =
+                            &self.cluster_members[cl.members.0 as usize..cl.members.1 as usize];
+                        if cl.moments.b_max == 0.0 || boxes_straddle(g, g, &cl.lo, &cl.hi, boundary)
+                        {
+                            src.points.extend_from_slice(run);
+                        } else {
+                            src.parts.push(cl.moments);
+                        }
+                    }
                 }
                 k = node.next;
             } else {
@@ -1571,6 +1635,41 @@ impl EwaldSources {
         self.exact.clear();
         self.parts.clear();
     }
+}
+
+/// Appends the clusters of `members[range]` to `out`: the whole range if it is one particle or
+/// compact (b_max < `limit`), else its two halves along the longest side of its box.
+fn split_cluster(
+    members: &mut [(Vector<3>, f64)],
+    range: std::ops::Range<usize>,
+    limit: f64,
+    out: &mut Vec<Cluster>,
+) {
+    let run = &mut members[range.clone()];
+    let moments = Moments::of_points(run.iter().copied());
+    let mut lo = run[0].0;
+    let mut hi = run[0].0;
+    for (x, _) in run.iter() {
+        for a in 0..3 {
+            lo[a] = lo[a].min(x[a]);
+            hi[a] = hi[a].max(x[a]);
+        }
+    }
+    if run.len() == 1 || moments.b_max < limit {
+        out.push(Cluster {
+            moments,
+            lo,
+            hi,
+            members: (range.start as u32, range.end as u32),
+        });
+        return;
+    }
+    let ext = hi - lo;
+    let axis = (0..3).fold(0, |best, a| if ext[a] > ext[best] { a } else { best });
+    run.sort_unstable_by(|p, q| p.0[axis].total_cmp(&q.0[axis]));
+    let mid = range.start + run.len() / 2;
+    split_cluster(members, range.start..mid, limit, out);
+    split_cluster(members, mid..range.end, limit, out);
 }
 
 /// The target groups of the Ewald correction, in tree order, covering every slot once: the
