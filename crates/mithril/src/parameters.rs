@@ -195,8 +195,8 @@ impl Parameters {
     }
 
     /// The meshless schemes kick the total energy (and MFV the mass) inside the
-    /// kick-drift-kick leapfrog with one global timestep; the other integrators and block
-    /// timesteps are not coupled to them yet.
+    /// kick-drift-kick leapfrog, on a global step or on block timesteps; the other
+    /// integrators are not coupled to them yet.
     fn validate_meshless(&self) -> Result<(), Invalid> {
         use crate::config::check;
         let scheme = self.hydro.scheme;
@@ -213,14 +213,7 @@ impl Parameters {
                      kick-drift-kick leapfrog: set time.integrator = \"leapfrog_kdk\""
                 )
             },
-        )?;
-        check(self.time.block_levels == 1, "time.block_levels", || {
-            format!(
-                "hydro.scheme = \"{name}\" runs on one global timestep for now (its fluxes are \
-                 not yet exchanged between timestep levels): set time.block_levels = 1, not {}",
-                self.time.block_levels
-            )
-        })
+        )
     }
 
     /// A run needs particles of some kind; the figure-eight needs G = 1; stars beside gas move

@@ -4,6 +4,7 @@
 use crate::common;
 
 use mithril::analysis::sedov::Sedov;
+use mithril::hydro::Hydrodynamics;
 use mithril::hydro::gradh_sph::GradhSph;
 use mithril::kernel::M4;
 use mithril::simulation::Simulation;
@@ -51,7 +52,7 @@ fn peak_radius<const D: usize>(sim: &Simulation<D, GradhSph<M4>>, dx: f64) -> f6
 
 /// Density-weighted mean radius of the compressed shell (rho > 1.5 rho_0): a continuous
 /// measure of the shock position, finer than the peak's bins.
-fn shell_radius<const D: usize>(sim: &Simulation<D, GradhSph<M4>>) -> f64 {
+pub(crate) fn shell_radius<const D: usize, S: Hydrodynamics<D>>(sim: &Simulation<D, S>) -> f64 {
     let p = &sim.parts;
     let (mut num, mut den) = (0.0, 0.0);
     for i in 0..p.len() {

@@ -257,3 +257,52 @@ fn evrard_24000_energy_to_t3() {
     }
     assert!(worst < 0.01, "energy error {worst:.3e} by t = 3");
 }
+
+/// The meshless schemes with self-gravity on block timesteps (N = 5000, 6 levels): the pair
+/// impulses stay antisymmetric across levels and gravity kicks each particle over its own
+/// step. Measured (one run each, `cargo test --release --test integration
+/// evrard::meshless_collapse`): MFM 0.171 / 0.085, energy 2.0e-3, 2.7x fewer particle-updates
+/// than its global run (0.157 / 0.078, energy 6.8e-5, the README's row), 6.7 s against 12.0 s;
+/// MFV 0.257 / 0.088, energy 4.2e-3, mass to round-off. The energy error is that of gravity
+/// on block steps (forces between particles evaluated at different times): grad-h SPH gives
+/// 1.6e-3 on the same blocks and 9.7e-5 on the global step. Bounds: MFM within SPH's profile
+/// thresholds (0.195, 0.111), MFV within its global test's (0.27, 0.111); energy 5e-3 for MFM
+/// and 1e-2 for MFV (SPH's 1%), mass 1e-13.
+#[test]
+fn meshless_collapse_on_block_timesteps() {
+    let table = reference();
+    for (scheme, density_bound, energy_bound) in [("mfm", 0.195, 5e-3), ("mfv", 0.27, 1e-2)] {
+        let name = format!("evrard_{scheme}_block");
+        let choice = format!("hydro.scheme=\"{scheme}\"");
+        let sets = ["ics.particles=5000", &choice, "time.block_levels=6"];
+        let start = std::time::Instant::now();
+        let (sim, summary) = common::run_with::<3, Meshless<M4>>(&name, EVRARD, &sets);
+        let m = metrics(&sim, &table);
+        print_profile(&m, &table);
+        let de = common::energy_error(&summary);
+        let dm = (summary.last.mass - summary.initial.mass).abs() / summary.initial.mass;
+        println!(
+            "{scheme} Evrard N = {} on blocks: {} steps, {} particle-updates, {:.1} s; mean \
+             |dlog10 rho| = {:.4}, mean |dv_r| = {:.4}; energy error {de:.2e}, mass {dm:.1e}",
+            sim.parts.len(),
+            sim.step,
+            sim.updates,
+            start.elapsed().as_secs_f64(),
+            m.density,
+            m.velocity
+        );
+        assert_eq!(m.bins_used, 20, "{scheme}: empty bins");
+        assert!(
+            m.density < density_bound,
+            "{scheme}: mean |dlog10 rho| = {:.4}",
+            m.density
+        );
+        assert!(
+            m.velocity < 0.111,
+            "{scheme}: mean |dv_r| = {:.4}",
+            m.velocity
+        );
+        assert!(de < energy_bound, "{scheme}: energy error {de:.3e}");
+        assert!(dm < 1e-13, "{scheme}: mass error {dm:.2e}");
+    }
+}

@@ -27,6 +27,8 @@ mod initial_conditions;
 mod integrators;
 #[path = "meshless.rs"]
 mod meshless;
+#[path = "meshless_block_timesteps.rs"]
+mod meshless_block_timesteps;
 #[path = "meshless_finite_volume.rs"]
 mod meshless_finite_volume;
 #[path = "neighbour_search.rs"]

@@ -567,8 +567,6 @@ fn meshless_settings_are_checked() {
         error_of(SOD, &["hydro.slope_beta=3.0"]),
         "--set hydro.slope_beta=3.0: hydro.slope_beta: must lie in (0, 2], got 3"
     );
-    let e = error_of(SOD, &["hydro.scheme=\"mfm\"", "time.block_levels=4"]);
-    assert!(e.contains("time.block_levels") && e.contains("mfm"), "{e}");
     let e = error_of(SOD, &["hydro.scheme=\"mfm\"", "time.integrator=\"rk2\""]);
     assert!(
         e.contains("time.integrator") && e.contains("leapfrog_kdk"),
@@ -583,8 +581,6 @@ fn meshless_settings_are_checked() {
         ],
     );
     assert!(e.contains("hydro.scheme") && e.contains("adiabatic"), "{e}");
-    let e = error_of(SOD, &["hydro.scheme=\"mfv\"", "time.block_levels=4"]);
-    assert!(e.contains("time.block_levels") && e.contains("mfv"), "{e}");
 }
 
 /// The Bondi flow needs its accretor as the one star of `[stars]`, with `ics.point_mass`, at

@@ -220,6 +220,14 @@ fn sedov_2d_block_timesteps_with_limiter() {
     assert_restart_is_exact::<2>("sedov-block", SEDOV_2D, &[], 23);
 }
 
+/// Meshless schemes on block timesteps, stopped mid-cycle: the pair clocks and the half-step
+/// masses carry across.
+#[test]
+fn sedov_2d_block_timesteps_meshless() {
+    assert_restart_is_exact::<2>("sedov-block-mfm", SEDOV_2D, &["hydro.scheme=\"mfm\""], 23);
+    assert_restart_is_exact::<2>("sedov-block-mfv", SEDOV_2D, &["hydro.scheme=\"mfv\""], 23);
+}
+
 const PLUMMER: &str = include_str!("../../../examples/plummer.toml");
 
 #[test]

@@ -9,7 +9,7 @@ use mithril::hydro::gradh_sph::GradhSph;
 use mithril::kernel::M4;
 use mithril::simulation::FromParameters;
 
-const SEDOV: &str = r#"
+pub(crate) const SEDOV: &str = r#"
 [simulation]
 dimensions = 3
 t_end = 0.1
@@ -55,7 +55,7 @@ fn binned_density<const D: usize, S: Hydrodynamics<D>>(
 }
 
 /// Radius of the peak of the radially binned mean density (bins of half a lattice spacing).
-fn peak_radius<const D: usize, S: Hydrodynamics<D>>(
+pub(crate) fn peak_radius<const D: usize, S: Hydrodynamics<D>>(
     sim: &mithril::simulation::Simulation<D, S>,
     dx: f64,
 ) -> f64 {

@@ -380,4 +380,66 @@ pub trait Hydrodynamics<const D: usize>: Sync + Send {
     /// or force evaluation (a neighbour of an active particle under block timesteps): refresh
     /// the quantities derived from them that `pack` reads (pressure, sound speed).
     fn predicted(&self, _parts: &mut Particles<D>, _i: usize) {}
+
+    /// Whether the scheme exchanges conserved quantities through antisymmetric pair fluxes
+    /// that must stay antisymmetric under block timesteps (meshless). The block driver then
+    /// (1) tells every particle its clock before each evaluation (`set_clock`), so that the
+    /// pair terms of an active particle are weighted by the time since the pair last
+    /// exchanged; (2) runs the force pass a second time over the inactive particles next to
+    /// active ones, which `finish_force` then stores as impulses for `take_deposit`; (3)
+    /// kicks with `block_kick` and `opening_hydro_half`. See `simulation::block_step`.
+    const PAIR_EXCHANGE: bool = false;
+
+    /// Block timesteps (`PAIR_EXCHANGE`): whether particle `i` is evaluated at this sub-step
+    /// and the time `since` its last evaluation (its step, when active).
+    fn set_clock(&self, _parts: &mut Particles<D>, _i: usize, _active: bool, _since: f64) {}
+
+    /// Block timesteps (`PAIR_EXCHANGE`): whether some particle has never been evaluated on
+    /// the block clock (a run's first cycle), so that the driver must set the clocks and
+    /// evaluate once more before the first opening kick.
+    fn clock_unset(&self, _parts: &Particles<D>) -> bool {
+        false
+    }
+
+    /// A block-timestep kick of particle `i` from the state `from`, `u`: the hydrodynamic
+    /// rates over `dt_hydro` and the other forces over `dt_other`. The default (schemes
+    /// without `PAIR_EXCHANGE`, which ignore `dt_hydro`) is v + a dt_other, u + (du/dt)
+    /// dt_other.
+    #[inline(always)]
+    fn block_kick(
+        &self,
+        parts: &Particles<D>,
+        i: usize,
+        from: &Motion<D>,
+        u: f64,
+        _dt_hydro: f64,
+        dt_other: f64,
+    ) -> (Motion<D>, f64) {
+        let to = Motion {
+            mass: from.mass,
+            vel: from.vel + parts.acc[i] * dt_other,
+        };
+        (to, u + parts.du_dt[i] * dt_other)
+    }
+
+    /// The length of the hydrodynamic part of particle `i`'s opening half kick when its new
+    /// step is 2 `dt_half`: `dt_half` unless the scheme (`PAIR_EXCHANGE`) applies each
+    /// evaluation's impulse over the step that ended at it.
+    #[inline(always)]
+    fn opening_hydro_half(&self, _parts: &Particles<D>, _i: usize, dt_half: f64) -> f64 {
+        dt_half
+    }
+
+    /// Block timesteps (`PAIR_EXCHANGE`): the half-step state of inactive particle `i`
+    /// after the impulses its active neighbours' fluxes gave it at this sub-step
+    /// (stored by `finish_force`), which are then cleared.
+    fn take_deposit(
+        &self,
+        _parts: &mut Particles<D>,
+        _i: usize,
+        half: &Motion<D>,
+        u: f64,
+    ) -> (Motion<D>, f64) {
+        (*half, u)
+    }
 }

@@ -45,6 +45,9 @@ impl Units {
     pub const SPECIFIC_ENERGY: Self = Self::of(2, 0, -2, 0);
     pub const SPECIFIC_ENERGY_RATE: Self = Self::of(2, 0, -3, 0);
     pub const MOMENTUM: Self = Self::of(1, 1, -1, 0);
+    /// Mass times length (a mass moment).
+    pub const MASS_MOMENT: Self = Self::of(1, 1, 0, 0);
+    pub const ENERGY: Self = Self::of(2, 1, -2, 0);
     pub const ANGULAR_MOMENTUM: Self = Self::of(2, 1, -1, 0);
     pub const MASS_RATE: Self = Self::of(0, 1, -1, 0);
     pub const DENSITY: Self = Self::of(0, 1, 0, 1);

@@ -5,8 +5,8 @@ use rayon::prelude::*;
 
 use super::Simulation;
 use crate::error::{Error, Result};
-use crate::hydro::Hydrodynamics;
-use crate::neighbours::{NeighbourLists, neighbour_lists};
+use crate::hydro::{Hydrodynamics, Motion};
+use crate::neighbours::{NeighbourLists, force_loop, neighbour_lists};
 use crate::parallel::CHEAP_ITEMS;
 use crate::particles::FieldSet;
 use crate::time::block::{BlockState, BlockStep};
@@ -31,6 +31,9 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         if self.params.time.limiter {
             self.limit_levels(st);
         }
+        if S::PAIR_EXCHANGE && self.scheme.clock_unset(&self.parts) {
+            self.prime_clocks(st)?;
+        }
         self.opening_kick(st, &want);
         let (next, dt_drift) = next_tick(st);
         // The modules' own particles (stars) step with every sub-step, their gas forces
@@ -41,10 +44,20 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         }
         self.drift_and_predict(st, next, dt_drift);
         self.rebuild_if_due(st);
+        if S::PAIR_EXCHANGE {
+            for i in 0..self.parts.len() {
+                let since = (st.tick - st.slots.t_begin[i]) as f64 * st.tick_dt;
+                self.scheme
+                    .set_clock(&mut self.parts, i, st.slots.active[i], since);
+            }
+        }
         let active = std::mem::take(&mut st.slots.active);
         let res = self.compute_forces_for(Some(&active));
         st.slots.active = active;
         res?;
+        if S::PAIR_EXCHANGE {
+            self.exchange_deposits(st);
+        }
         let count = self.closing_kick(st);
         if moving {
             for m in &mut self.modules {
@@ -149,7 +162,8 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         }
     }
 
-    /// OPENING KICK of the starting particles: v_{1/2} = v + a dt_i/2 (u likewise).
+    /// OPENING KICK of the starting particles: v_{1/2} = v + a dt_i/2 (u likewise; the
+    /// scheme's `block_kick`, whose hydrodynamic part may run over `opening_hydro_half`).
     fn opening_kick(&mut self, st: &mut BlockState, want: &[(usize, f64)]) {
         let n = self.parts.len();
         let evolve_u = self.evolves_energy();
@@ -159,13 +173,20 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             for &(i, _) in want {
                 st.slots.t_begin[i] = st.tick;
                 st.slots.t_end[i] = st.tick + st.ticks(st.slots.level[i]);
-                let dt_i = st.ticks(st.slots.level[i]) as f64 * st.tick_dt;
-                self.half.vel_half[i] = p.vel[i] + p.acc[i] * (0.5 * dt_i);
-                self.half.u_half[i] = if evolve_u {
-                    p.u[i] + p.du_dt[i] * (0.5 * dt_i)
-                } else {
-                    p.u[i]
+                let half_dt = 0.5 * st.ticks(st.slots.level[i]) as f64 * st.tick_dt;
+                let from = Motion {
+                    mass: p.mass[i],
+                    vel: p.vel[i],
                 };
+                let dt_hydro = self.scheme.opening_hydro_half(p, i, half_dt);
+                let (half, u_half) = self
+                    .scheme
+                    .block_kick(p, i, &from, p.u[i], dt_hydro, half_dt);
+                self.half.vel_half[i] = half.vel;
+                self.half.u_half[i] = if evolve_u { u_half } else { p.u[i] };
+                if S::MASS_FLUX {
+                    self.half.mass_half[i] = half.mass;
+                }
             }
         }
     }
@@ -215,6 +236,22 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                     *u = u_half[i] + du_dt[i] * since_mid;
                 }
             });
+        // Under mass fluxes the mass is predicted as v is: the kick of the half-step state to
+        // the new time.
+        if S::MASS_FLUX {
+            for i in 0..p.len() {
+                let since_mid = (next as f64 - 0.5 * (t_begin[i] + t_end[i]) as f64) * tick_dt;
+                let half = Motion {
+                    mass: self.half.mass_half[i],
+                    vel: self.half.vel_half[i],
+                };
+                let u_half = self.half.u_half[i];
+                let (now, _) = self
+                    .scheme
+                    .block_kick(p, i, &half, u_half, since_mid, since_mid);
+                p.mass[i] = now.mass;
+            }
+        }
         // The scheme's predicted state (pressure, sound speed) of the inactive particles.
         for (i, _) in active.iter().enumerate().filter(|(_, a)| !**a) {
             self.scheme.predicted(p, i);
@@ -250,13 +287,100 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             count += 1;
             let dt_i = (st.slots.t_end[i] - st.slots.t_begin[i]) as f64 * st.tick_dt;
             let p = &mut self.parts;
-            p.vel[i] = self.half.vel_half[i] + p.acc[i] * (0.5 * dt_i);
+            let half = half_motion::<D, S>(&self.half, i, p.mass[i]);
+            let (end, u_end) =
+                self.scheme
+                    .block_kick(p, i, &half, self.half.u_half[i], 0.5 * dt_i, 0.5 * dt_i);
+            p.vel[i] = end.vel;
             if evolve_u {
-                p.u[i] = self.half.u_half[i] + p.du_dt[i] * (0.5 * dt_i);
+                p.u[i] = u_end;
+            }
+            if S::MASS_FLUX {
+                p.mass[i] = end.mass;
             }
             self.end_of_step(i, dt_i);
         }
         count
+    }
+
+    /// Pair exchange, a run's first cycle: every particle's clock is set to the step it is
+    /// about to take and the state is evaluated once more, so that the impulses of the
+    /// opening kicks from this evaluation are already weighted pair by pair (the opening kick
+    /// runs the hydrodynamic rates over half of `since`).
+    fn prime_clocks(&mut self, st: &BlockState) -> Result<()> {
+        for i in 0..self.parts.len() {
+            let step = st.ticks(st.slots.level[i]) as f64 * st.tick_dt;
+            self.scheme.set_clock(&mut self.parts, i, true, step);
+        }
+        self.compute_forces()
+    }
+
+    /// Pair exchange: the inactive particles next to an active one (found in the force
+    /// loop's lists, or searched again when a module changed the particles since) sum the
+    /// impulses of their faces with active neighbours (the force pass on the clock that
+    /// `block_phases` set; `finish_force` stores them), which go into their half-step state at
+    /// once; their predicted state moves with it.
+    fn exchange_deposits(&mut self, st: &mut BlockState) {
+        let clock = std::time::Instant::now();
+        let n = self.parts.len();
+        let mut targets = std::mem::take(&mut st.deposit_targets);
+        targets.clear();
+        targets.resize(n, false);
+        let active = &st.slots.active;
+        let layout = self.layout();
+        let mut lists = std::mem::take(&mut self.force_neighbours);
+        if !lists_cover(&mut lists, layout, active) {
+            lists.start(layout);
+            neighbour_lists::<S::Kernel, D>(
+                &self.tree,
+                &self.parts,
+                &self.boundary,
+                active,
+                &lists,
+            );
+        }
+        lists.for_each(layout, |_, near| {
+            for &j in near {
+                if !active[j as usize] {
+                    targets[j as usize] = true;
+                }
+            }
+        });
+        self.force_neighbours = lists;
+        if targets.contains(&true) {
+            let mut acc = std::mem::take(&mut self.force_acc);
+            force_loop(
+                &self.scheme,
+                &self.tree,
+                &self.parts,
+                &self.boundary,
+                Some(&targets),
+                None,
+                &mut acc,
+            );
+            let evolve_u = self.evolves_energy();
+            for i in (0..n).filter(|&i| targets[i]) {
+                self.scheme.finish_force(&mut self.parts, i, &acc[i]);
+                let half = half_motion::<D, S>(&self.half, i, self.parts.mass[i]);
+                let u_half = self.half.u_half[i];
+                let (to, u_to) = self.scheme.take_deposit(&mut self.parts, i, &half, u_half);
+                let p = &mut self.parts;
+                p.vel[i] += to.vel - half.vel;
+                self.half.vel_half[i] = to.vel;
+                if evolve_u {
+                    p.u[i] += u_to - u_half;
+                    self.half.u_half[i] = u_to;
+                }
+                if S::MASS_FLUX {
+                    p.mass[i] += to.mass - half.mass;
+                    self.half.mass_half[i] = to.mass;
+                }
+                self.scheme.predicted(p, i);
+            }
+            self.force_acc = acc;
+        }
+        st.deposit_targets = targets;
+        self.timings.add(crate::io::timings::Phase::Force, clock);
     }
 
     /// The Saitoh & Makino (2009) limiter on the tentative levels of the starting particles:
@@ -326,12 +450,29 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
                 let dt_new = (new_end - st.slots.t_begin[i]) as f64 * st.tick_dt;
                 let elapsed = (st.tick - st.slots.t_begin[i]) as f64 * st.tick_dt;
                 let p = &mut self.parts;
-                // Kick correction: the opening half kick becomes a dt_new / 2.
-                let dv = p.acc[i] * (0.5 * (dt_new - dt_old));
+                // Kick correction: the opening half kick becomes a dt_new / 2 (under pair
+                // exchange, its non-hydrodynamic part: the hydrodynamic one ran over the
+                // step before, whatever the new one is).
+                let d = 0.5 * (dt_new - dt_old);
+                let dv = if S::PAIR_EXCHANGE {
+                    let half = half_motion::<D, S>(&self.half, i, p.mass[i]);
+                    let (to, u_to) =
+                        self.scheme
+                            .block_kick(p, i, &half, self.half.u_half[i], 0.0, d);
+                    if evolve_u {
+                        self.half.u_half[i] = u_to;
+                    }
+                    if S::MASS_FLUX {
+                        self.half.mass_half[i] = to.mass;
+                    }
+                    to.vel - half.vel
+                } else {
+                    if evolve_u {
+                        self.half.u_half[i] += p.du_dt[i] * d;
+                    }
+                    p.acc[i] * d
+                };
                 self.half.vel_half[i] += dv;
-                if evolve_u {
-                    self.half.u_half[i] += p.du_dt[i] * (0.5 * (dt_new - dt_old));
-                }
                 // The drift so far, redone with the corrected half-step velocity.
                 let mut vh = self.half.vel_half[i];
                 p.pos[i] += dv * elapsed;
@@ -344,6 +485,23 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         }
         st.gathered = gathered;
         st.scattered = scattered;
+    }
+}
+
+/// Particle i's half-step mass and velocity; `mass` stands in for the mass where the scheme
+/// has no mass fluxes.
+fn half_motion<const D: usize, S: Hydrodynamics<D>>(
+    half: &crate::time::HalfStep<D>,
+    i: usize,
+    mass: f64,
+) -> Motion<D> {
+    Motion {
+        mass: if S::MASS_FLUX {
+            half.mass_half[i]
+        } else {
+            mass
+        },
+        vel: half.vel_half[i],
     }
 }
 

@@ -29,9 +29,6 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         let n = self.parts.len();
         let evolve_u = self.evolves_energy();
         self.half.resize(n);
-        if S::MASS_FLUX {
-            self.mass_half.resize(n, 0.0);
-        }
         let b = self.boundary;
         let p = &mut self.parts;
         for i in 0..n {
@@ -60,7 +57,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             let predicted = self.scheme.kick_momentum(p, i, &half, 0.5 * dt);
             p.vel[i] = predicted.vel;
             if S::MASS_FLUX {
-                self.mass_half[i] = half.mass;
+                self.half.mass_half[i] = half.mass;
                 p.mass[i] = predicted.mass;
             }
             if evolve_u {
@@ -74,7 +71,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         for i in 0..n {
             let half = Motion {
                 mass: if S::MASS_FLUX {
-                    self.mass_half[i]
+                    self.half.mass_half[i]
                 } else {
                     p.mass[i]
                 },

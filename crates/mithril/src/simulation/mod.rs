@@ -138,13 +138,11 @@ pub struct Simulation<const D: usize, S: Hydrodynamics<D>> {
     tree_builds: u64,
     /// The gradient pass's per-particle sums (schemes with `GRADIENT_PASS`).
     gradient_acc: Vec<S::GradientAcc>,
-    /// Half-step velocity and energy of the leapfrogs (v_n, u_n for DKD), per slot.
+    /// Half-step velocity, energy and mass of the leapfrogs (v_n, u_n for DKD), per slot.
     pub(crate) half: crate::time::HalfStep<D>,
     /// a_n and du/dt_n saved by the RK2 and predictor-corrector predictors.
     pub(crate) acc_start: Vec<Vector<D>>,
     pub(crate) du_start: Vec<f64>,
-    /// The kick-drift-kick leapfrog's half-step masses under mass fluxes (within one step).
-    pub(crate) mass_half: Vec<f64>,
     /// Block-timestep state (`time.block_levels` > 1).
     pub block: crate::time::block::BlockState,
     /// The optional physics in use (self-gravity), called at their hooks each step.
@@ -438,6 +436,7 @@ impl<K: Kernel> FromParameters for Meshless<K> {
             params.hydro.slope_beta,
         )
         .with_dual_energy(params.hydro.dual_energy_eta)
+        .with_block_timesteps(params.time.block_levels > 1)
     }
 }
 
@@ -573,7 +572,6 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             half: Default::default(),
             acc_start: Vec::new(),
             du_start: Vec::new(),
-            mass_half: Vec::new(),
             block: Default::default(),
             modules,
             relaxed: false,
@@ -745,7 +743,10 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         }
         let clock = Instant::now();
         let mut acc = std::mem::take(&mut self.force_acc);
-        let record = self.params.time.block_levels > 1 && self.params.time.limiter;
+        // The block driver reads the force loop's pairs for the limiter and, under pair
+        // exchange, to find the inactive neighbours of active particles.
+        let record =
+            self.params.time.block_levels > 1 && (self.params.time.limiter || S::PAIR_EXCHANGE);
         if record {
             self.force_neighbours.start(self.layout());
         } else {
@@ -1058,16 +1059,12 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         self.force_neighbours.invalidate();
         let half = FieldSet::<D>::len(&self.half) == n_before;
         let slots = FieldSet::<D>::len(&self.block.slots) == n_before;
-        let mass_half = self.mass_half.len() == n_before;
         for &j in removed {
             if half {
                 FieldSet::<D>::swap_remove(&mut self.half, j);
             }
             if slots {
                 FieldSet::<D>::swap_remove(&mut self.block.slots, j);
-            }
-            if mass_half {
-                self.mass_half.swap_remove(j);
             }
         }
     }

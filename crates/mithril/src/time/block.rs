@@ -61,6 +61,8 @@ pub struct BlockState {
     pub(crate) gathered: Vec<u8>,
     pub(crate) scattered: Vec<u8>,
     pub(crate) starting: Vec<bool>,
+    /// Pair-exchange scratch: the inactive particles next to active ones.
+    pub(crate) deposit_targets: Vec<bool>,
     pub(crate) in_cycle: bool,
     pub(crate) updates_since_rebuild: u64,
     pub(crate) tick: u64,

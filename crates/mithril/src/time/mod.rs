@@ -41,6 +41,8 @@ crate::field_set! {
         vel_half: Vector<D> = Vector::zero() => units(Units::VELOCITY);
         /// u_{n+1/2} (KDK; u_n for DKD).
         u_half: f64 = 0.0 => units(Units::SPECIFIC_ENERGY);
+        /// m_{n+1/2} under mass fluxes (`Hydrodynamics::MASS_FLUX`; else unused).
+        mass_half: f64 = 0.0 => units(Units::MASS);
     }
 }
 

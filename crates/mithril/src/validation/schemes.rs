@@ -58,13 +58,12 @@ pub(super) struct Case<'a, const D: usize> {
 }
 
 /// The settings that turn a problem's run into one of `scheme`: the meshless schemes run on
-/// the kick-drift-kick leapfrog with one global timestep (their requirements); the SPH
+/// the kick-drift-kick leapfrog (their requirement), on the problem's timestep levels; the SPH
 /// schemes keep the problem's viscosity and integrator.
 fn scheme_sets(scheme: SchemeKind) -> Vec<String> {
     let mut sets = vec![format!("hydro.scheme=\"{}\"", scheme.name())];
     if scheme.is_meshless() {
         sets.push("time.integrator=\"leapfrog_kdk\"".into());
-        sets.push("time.block_levels=1".into());
     }
     sets
 }

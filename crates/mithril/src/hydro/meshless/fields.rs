@@ -29,5 +29,18 @@ crate::field_set! {
         /// times its lever arm, whose product with the gravitational acceleration is the work
         /// gravity does on that mass (`Meshless::kick_energy`).
         mass_lever: Vector<D> = Vector::zero() => units(Units::MOMENTUM);
+        /// Block timesteps: the time since the particle's last evaluation, at the current
+        /// sub-step (its own step when it is active; 0 before the first block evaluation, and
+        /// on a global timestep, where every pair has the same weight).
+        since: f64 = 0.0 => units(Units::TIME);
+        /// Block timesteps: whether the particle is evaluated at the current sub-step.
+        active: bool = true => local();
+        /// Block timesteps: the impulses an inactive particle received from its active
+        /// neighbours' faces at this sub-step (mass, momentum, total energy and the mass
+        /// lever of `mass_lever` times time), until the driver applies them.
+        pending_mass: f64 = 0.0 => local(), units(Units::MASS);
+        pending_momentum: Vector<D> = Vector::zero() => local(), units(Units::MOMENTUM);
+        pending_energy: f64 = 0.0 => local(), units(Units::ENERGY);
+        pending_lever: Vector<D> = Vector::zero() => local(), units(Units::MASS_MOMENT);
     }
 }

@@ -72,6 +72,9 @@ pub struct Meshless<K: Kernel> {
     pub beta: f64,
     /// eta of the dual-energy switch (`hydro.dual_energy_eta`; 0: off).
     pub dual_energy: f64,
+    /// Block timesteps (`time.block_levels` > 1): pair terms weighted by the pair's clock
+    /// (`Hydrodynamics::PAIR_EXCHANGE`).
+    pub block: bool,
     _kernel: PhantomData<K>,
 }
 
@@ -94,6 +97,7 @@ impl<K: Kernel> Meshless<K> {
             limiter,
             beta,
             dual_energy: 0.0,
+            block: false,
             _kernel: PhantomData,
         }
     }
@@ -101,6 +105,12 @@ impl<K: Kernel> Meshless<K> {
     /// With the dual-energy switch of parameter `eta` (`hydro.dual_energy_eta`).
     pub fn with_dual_energy(mut self, eta: f64) -> Self {
         self.dual_energy = eta;
+        self
+    }
+
+    /// On block timesteps (`time.block_levels` > 1).
+    pub fn with_block_timesteps(mut self, block: bool) -> Self {
+        self.block = block;
         self
     }
 
@@ -137,6 +147,9 @@ pub struct Packed<const D: usize> {
     grad_rho: Vector<D>,
     grad_p: Vector<D>,
     grad_v: Matrix<D>,
+    /// Block timesteps: the time since its last evaluation, and whether it is evaluated now.
+    since: f64,
+    active: bool,
 }
 
 /// The gradient pass's sums over i's neighbours within its own support.
@@ -172,7 +185,8 @@ impl<const D: usize> Default for GradientSums<D> {
     }
 }
 
-/// The flux pass's sums: the rates of mass (MFV only), momentum and total energy.
+/// The flux pass's sums: the rates of mass (MFV only), momentum and total energy (for an
+/// inactive particle under block timesteps: the impulses, rates times the pair's time).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct FluxSums<const D: usize> {
     mass: f64,
@@ -181,6 +195,26 @@ pub struct FluxSums<const D: usize> {
     momentum: Vector<D>,
     energy: f64,
     v_signal: f64,
+}
+
+impl<const D: usize> FluxSums<D> {
+    /// Adds one face's terms `d`.
+    #[inline(always)]
+    fn add(&mut self, d: &Self) {
+        self.mass += d.mass;
+        self.mass_lever += d.mass_lever;
+        self.momentum += d.momentum;
+        self.energy += d.energy;
+    }
+
+    /// Adds one face's terms `d` with weight `w`.
+    #[inline(always)]
+    fn add_weighted(&mut self, d: &Self, w: f64) {
+        self.mass += d.mass * w;
+        self.mass_lever += d.mass_lever * w;
+        self.momentum += d.momentum * w;
+        self.energy += d.energy * w;
+    }
 }
 
 fn fields<const D: usize>(p: &Particles<D>) -> &MeshlessFields<D> {
@@ -280,6 +314,8 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for Meshless<K> {
             grad_rho: f.grad_rho[j],
             grad_p: f.grad_pressure[j],
             grad_v: f.grad_vel[j],
+            since: f.since[j],
+            active: f.active[j],
         }
     }
 
@@ -367,6 +403,24 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for Meshless<K> {
         dx: Vector<D>,
         r: f64,
     ) {
+        // Block timesteps: an active particle weighs each face by the time since the pair
+        // last exchanged, min(since_i, since_j), over its own since_i (its rate then carries
+        // exactly the pair's impulse over its step); an inactive one collects the impulses
+        // of its faces with active neighbours. Each pair's impulses are then antisymmetric
+        // whatever the two particles' steps (`Hydrodynamics::PAIR_EXCHANGE`).
+        let weight = if !self.block {
+            1.0
+        } else if pi.active {
+            if pj.since < pi.since {
+                pj.since / pi.since
+            } else {
+                1.0
+            }
+        } else if pj.active {
+            pi.since.min(pj.since)
+        } else {
+            return;
+        };
         let xji = -dx;
         let wi = if r < K::SUPPORT * pi.h {
             K::w::<D>(r, pi.h)
@@ -402,11 +456,12 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for Meshless<K> {
             p: p_r,
             c: (g * p_r / rho_r).sqrt(),
         };
+        let mut d = FluxSums::<D>::default();
         match self.method {
             Method::FiniteMass => {
                 let star = self.solver.star(&left, &right, g);
-                acc.momentum -= area_vec * star.pressure;
-                acc.energy -= star.pressure * (v_face.dot(&area_vec) + star.velocity * area);
+                d.momentum = -(area_vec * star.pressure);
+                d.energy = -(star.pressure * (v_face.dot(&area_vec) + star.velocity * area));
             }
             Method::FiniteVolume => {
                 let prim = |rho: f64, v: Vector<D>, p: f64| Primitive {
@@ -418,12 +473,17 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for Meshless<K> {
                     .solver
                     .flux(&prim(rho_l, v_l, p_l), &prim(rho_r, v_r, p_r), &n, g);
                 let energy = f.energy + v_face.dot(&f.momentum) + 0.5 * v_face.norm2() * f.mass;
-                acc.mass -= f.mass * area;
+                d.mass = -(f.mass * area);
                 // (dm/dt)_(j->i) = -F_m |A_ij| flows in from x_j: times (x_i - x_j)/2.
-                acc.mass_lever += half * (f.mass * area);
-                acc.momentum -= (f.momentum + v_face * f.mass) * area;
-                acc.energy -= energy * area;
+                d.mass_lever = half * (f.mass * area);
+                d.momentum = -((f.momentum + v_face * f.mass) * area);
+                d.energy = -(energy * area);
             }
+        }
+        if self.block {
+            acc.add_weighted(&d, weight);
+        } else {
+            acc.add(&d);
         }
         // Signal velocity c_i + c_j - min(0, v_ij . x_ij / r) (Monaghan 1997 form).
         let approach = ((pi.vel - pj.vel).dot(&dx) / r).min(0.0);
@@ -434,6 +494,15 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for Meshless<K> {
     /// they were evaluated, dm/dt, and du/dt = de/dt - v . a + (v^2/2 - u) (dm/dt)/m (from
     /// m u = E - |m v|^2 / 2m) for the leapfrog's prediction of u.
     fn finish_force(&self, p: &mut Particles<D>, i: usize, acc: &FluxSums<D>) {
+        if !fields(p).active[i] {
+            // Block timesteps: an inactive particle's impulses, for `take_deposit`.
+            let f = fields_mut(p);
+            f.pending_mass[i] = acc.mass;
+            f.pending_momentum[i] = acc.momentum;
+            f.pending_energy[i] = acc.energy;
+            f.pending_lever[i] = acc.mass_lever;
+            return;
+        }
         let m = p.mass[i];
         let a = acc.momentum / m;
         let de_dt = acc.energy / m;
@@ -538,5 +607,122 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for Meshless<K> {
     fn predicted(&self, p: &mut Particles<D>, i: usize) {
         p.pressure[i] = self.eos.pressure(p.rho[i], p.u[i]);
         p.sound_speed[i] = self.eos.sound_speed(p.rho[i], p.u[i]);
+    }
+
+    /// Block timesteps. A pair exchanges at every evaluation of either particle, over the
+    /// time since it last did, min(since_i, since_j): the impulses of each pair then sum,
+    /// over any sequence of steps, to exactly the pair's rate times the time elapsed, with
+    /// opposite signs on the two sides (round-off apart). An evaluation's impulse on an
+    /// active particle is applied half in its closing kick and half in its next opening kick
+    /// (`opening_hydro_half`); an inactive neighbour's goes into its half-step state at once
+    /// (`take_deposit`). On a constant step this is the kick-drift-kick leapfrog itself; where
+    /// a particle changes level the hydrodynamic half kicks are first-order in time, the
+    /// price of exact conservation (an inactive neighbour's share is applied at once, as in
+    /// GIZMO).
+    const PAIR_EXCHANGE: bool = true;
+
+    fn set_clock(&self, p: &mut Particles<D>, i: usize, active: bool, since: f64) {
+        let f = fields_mut(p);
+        f.since[i] = since;
+        f.active[i] = active;
+    }
+
+    fn clock_unset(&self, p: &Particles<D>) -> bool {
+        fields(p).since.contains(&0.0)
+    }
+
+    /// The hydrodynamic rates over `dt_hydro`, the other forces (gravity) over `dt_other`:
+    /// MFM v' = v + a_hydro dt_h + g dt_o, u' = u + (de/dt - v_mean . a_hydro) dt_h; MFV
+    /// m' = m + (dm/dt) dt_h, m' v' = m v + m_r (a_hydro dt_h + g dt_o) and the energy of
+    /// `kick_energy` with each term over its own time. Equal times are `kick_momentum` and
+    /// `kick_energy` themselves.
+    #[inline(always)]
+    fn block_kick(
+        &self,
+        p: &Particles<D>,
+        i: usize,
+        from: &Motion<D>,
+        u: f64,
+        dt_hydro: f64,
+        dt_other: f64,
+    ) -> (Motion<D>, f64) {
+        if dt_hydro == dt_other {
+            let to = self.kick_momentum(p, i, from, dt_hydro);
+            let u = self.kick_energy(p, i, u, from, &to, dt_hydro);
+            return (to, u);
+        }
+        let f = fields(p);
+        let a_hydro = f.hydro_acc[i];
+        let other = p.acc[i] - a_hydro;
+        match self.method {
+            Method::FiniteMass => {
+                let vel = from.vel + a_hydro * dt_hydro + other * dt_other;
+                let v_mean = (from.vel + vel) * 0.5;
+                let to = Motion {
+                    mass: from.mass,
+                    vel,
+                };
+                (to, u + (f.de_dt[i] - v_mean.dot(&a_hydro)) * dt_hydro)
+            }
+            Method::FiniteVolume => {
+                let dm = f.dm_dt[i] * dt_hydro;
+                let mass = from.mass + dm;
+                let impulse = (a_hydro * dt_hydro + other * dt_other) * f.rate_mass[i];
+                let dv = (impulse - from.vel * dm) / mass;
+                let vel = from.vel + dv;
+                let v_mean = (from.vel + vel) * 0.5;
+                let work = f.rate_mass[i] * (f.de_dt[i] * dt_hydro + v_mean.dot(&other) * dt_other)
+                    + f.mass_lever[i].dot(&other) * dt_hydro;
+                let kinetic = 0.5 * dm * from.vel.norm2() + mass * dv.dot(&v_mean);
+                let u_total = (from.mass * u + work - kinetic) / mass;
+                let u = if self.cold(u_total, &vel) {
+                    u + Self::adiabatic_rate(p, i) * dt_hydro
+                } else {
+                    u_total
+                };
+                (Motion { mass, vel }, u)
+            }
+        }
+    }
+
+    /// Half of the step that ended at the last evaluation (`since`), on block timesteps.
+    #[inline(always)]
+    fn opening_hydro_half(&self, p: &Particles<D>, i: usize, dt_half: f64) -> f64 {
+        if self.block {
+            0.5 * fields(p).since[i]
+        } else {
+            dt_half
+        }
+    }
+
+    /// m' = m + dm, m' v' = m v + dp, m' u' = m u + dE + dL . g - [m' v'^2 - m v^2]/2 (the
+    /// kinetic change written as in `kick_energy`), with g the non-hydrodynamic acceleration
+    /// and dL the impulse of the mass lever. Where u' would be in the dual-energy regime or
+    /// not positive, u is kept (and energy conserved only to that amount).
+    fn take_deposit(
+        &self,
+        p: &mut Particles<D>,
+        i: usize,
+        half: &Motion<D>,
+        u: f64,
+    ) -> (Motion<D>, f64) {
+        let other = p.acc[i] - fields(p).hydro_acc[i];
+        let f = fields_mut(p);
+        let dm = std::mem::take(&mut f.pending_mass[i]);
+        let dp = std::mem::take(&mut f.pending_momentum[i]);
+        let de = std::mem::take(&mut f.pending_energy[i]);
+        let dl = std::mem::take(&mut f.pending_lever[i]);
+        let mass = half.mass + dm;
+        let dv = (dp - half.vel * dm) / mass;
+        let vel = half.vel + dv;
+        let v_mean = (half.vel + vel) * 0.5;
+        let kinetic = 0.5 * dm * half.vel.norm2() + mass * dv.dot(&v_mean);
+        let u_total = (half.mass * u + de + dl.dot(&other) - kinetic) / mass;
+        let u = if u_total > 0.0 && !self.cold(u_total, &vel) {
+            u_total
+        } else {
+            u
+        };
+        (Motion { mass, vel }, u)
     }
 }
