@@ -576,11 +576,14 @@ fn meshless_settings_are_checked() {
         SOD,
         &[
             "hydro.scheme=\"mfm\"",
-            "eos.kind=\"isothermal\"",
-            "eos.sound_speed=1.0",
+            "eos.kind=\"polytropic\"",
+            "eos.polytropic_constant=1.0",
         ],
     );
-    assert!(e.contains("hydro.scheme") && e.contains("adiabatic"), "{e}");
+    assert!(
+        e.contains("hydro.scheme") && e.contains("adiabatic") && e.contains("isothermal"),
+        "{e}"
+    );
 }
 
 /// The Bondi flow needs its accretor as the one star of `[stars]`, with `ics.point_mass`, at

@@ -308,13 +308,18 @@ fn sod_with_lattanzio_monaghan_viscosity() {
     assert!(de < 1e-3, "energy error {de:.3e}");
 }
 
-#[test]
-fn isothermal_shock_tube_matches_the_exact_solution() {
+/// The isothermal tube with scheme `S` (chosen by `extra`): the L1 norms of density and
+/// velocity over -0.4 < x < 0.4 at t = 0.2 against the exact isothermal solution, with u held
+/// fixed and momentum to round-off; returns (L1(rho), L1(v)).
+pub(crate) fn isothermal_tube<S: Hydrodynamics<1> + FromParameters>(
+    name: &str,
+    extra: &[&str],
+) -> (f64, f64) {
     // rho 1 | 0.25 at rest, c = 1: a rarefaction (head -1, tail u* - 1) and a shock
     // (S = c sqrt(rho*/rho_R)) with rho* = 0.497, u* = 0.70. Periodic -1..1 with 800 | 200
     // equal-mass particles (dx_L = 1/800 as in the Sod test); the waves from the edge
     // interface stay outside -0.4 < x < 0.4 until t = 0.2 (shock at 0.72, head at -0.8).
-    let sets = [
+    let mut sets = vec![
         "eos.kind=\"isothermal\"",
         "eos.sound_speed=1.0",
         "boundary.box_min=[-1.0]",
@@ -323,7 +328,8 @@ fn isothermal_shock_tube_matches_the_exact_solution() {
         "ics.particles_left=800",
         "ics.right={ density = 0.25, pressure = 0.25 }",
     ];
-    let mut sim = common::build::<1>("iso_tube", TUBE, &sets);
+    sets.extend_from_slice(extra);
+    let mut sim = common::build_with::<1, S>(name, TUBE, &sets);
     let u0 = sim.parts.u.clone();
     let summary = sim
         .run(&mut mithril::simulation::Silent)
@@ -338,23 +344,32 @@ fn isothermal_shock_tube_matches_the_exact_solution() {
     let n = l1_against(&sim, |x, t| exact.solution_at(x, 0.0, t), -0.4, 0.4);
     let dp = common::momentum_error(&sim, &summary);
     eprintln!(
-        "isothermal 800/200: rho* {rho_star:.5} u* {u_star:.5}; L1 rho {:.3e} v {:.3e} over {} \
+        "{name} 800/200: rho* {rho_star:.5} u* {u_star:.5}; L1 rho {:.3e} v {:.3e} over {} \
          particles; momentum {dp:.2e}",
         n.rho, n.v, n.count
     );
+    // Isothermal: u is never integrated.
+    assert_eq!(
+        sim.parts.u, u0,
+        "{name}: internal energy changed under an isothermal EOS"
+    );
+    assert!(
+        dp < 1e-12,
+        "{name}: momentum drift {dp:.3e} (relative to sum m|v|)"
+    );
+    (n.rho, n.v)
+}
+
+#[test]
+fn isothermal_shock_tube_matches_the_exact_solution() {
+    let (rho, v) = isothermal_tube::<GradhSph<M4>>("iso_tube", &[]);
     // Same thresholds as Sod at the same left spacing: the jumps here (0.75 in rho, 0.70 in v)
     // are no larger than Sod's (0.875, 0.93), so the smearing over ~4h at each wave costs no
     // more (measured: most of the density error sits at the rarefaction head). The
     // adiabatic (gamma = 1.4) solution of the same data is off by 10x (L1(rho) 5.1e-2), so a
     // wrong closure or star state fails.
-    assert!(n.rho <= 5e-3, "L1(rho) = {:.3e} > 5e-3", n.rho);
-    assert!(n.v <= 1e-2, "L1(v) = {:.3e} > 1e-2", n.v);
-    // Isothermal: u is never integrated.
-    assert_eq!(
-        sim.parts.u, u0,
-        "internal energy changed under an isothermal EOS"
-    );
-    assert!(dp < 1e-12, "momentum drift {dp:.3e} (relative to sum m|v|)");
+    assert!(rho <= 5e-3, "L1(rho) = {rho:.3e} > 5e-3");
+    assert!(v <= 1e-2, "L1(v) = {v:.3e} > 1e-2");
 }
 
 /// The pressure blip at Sod's contact: max abs(P - P*) / P* over the particles within 0.05 of

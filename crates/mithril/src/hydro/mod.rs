@@ -121,11 +121,16 @@ impl Params {
             || "\"none\" (collisionless particles) needs gravity.enabled = true".into(),
         )?;
         check(
-            !self.scheme.is_meshless() || eos.kind == crate::eos::EosKind::Adiabatic,
+            !self.scheme.is_meshless()
+                || matches!(
+                    eos.kind,
+                    crate::eos::EosKind::Adiabatic | crate::eos::EosKind::Isothermal
+                ),
             "hydro.scheme",
             || {
                 format!(
-                    "\"{}\" solves Riemann problems of an ideal gas and needs eos.kind = \"adiabatic\"",
+                    "\"{}\" solves Riemann problems of an ideal or an isothermal gas and needs \
+                     eos.kind = \"adiabatic\" or \"isothermal\"",
                     self.scheme.name()
                 )
             },

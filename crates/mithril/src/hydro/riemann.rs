@@ -2,11 +2,13 @@
 //! the star-region pressure p* and contact speed u* of the one-dimensional Riemann problem
 //! between two ideal-gas states (what meshless finite mass needs), and the full Godunov flux
 //! through a face (the grid), each from the HLLC approximation or from the exact solution of
-//! `analysis::riemann`.
+//! `analysis::riemann`; and the same for an isothermal gas (HLLC in its gamma = 1 limit, or
+//! the exact solution of `analysis::riemann_isothermal`).
 
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::riemann::{PrimitiveState, RiemannProblem};
+use crate::analysis::riemann_isothermal::{IsothermalRiemann, IsothermalState};
 use crate::math::Vector;
 
 /// `hydro.riemann_solver`.
@@ -235,6 +237,75 @@ pub fn exact_flux<const D: usize>(
 }
 
 impl RiemannSolverKind {
+    /// p* and u* between two states of an isothermal gas of sound speed `c` (P = c^2 rho,
+    /// the states' `c` equal to it): HLLC with gamma = 1, where its wave-speed estimates
+    /// become the isothermal ones (Toro 2009 eq. 10.67 with (gamma + 1)/(2 gamma) = 1), or
+    /// p* = c^2 rho* of the exact isothermal solution. Where the exact solution fails (a
+    /// vacuum), HLLC stands in.
+    #[inline(always)]
+    pub fn isothermal_star(self, l: &FaceState, r: &FaceState, c: f64) -> Star {
+        match self {
+            RiemannSolverKind::Hllc => hllc_star(l, r, 1.0),
+            RiemannSolverKind::Exact => {
+                match IsothermalRiemann::new(
+                    IsothermalState::new(l.rho, l.u),
+                    IsothermalState::new(r.rho, r.u),
+                    c,
+                ) {
+                    Ok(problem) => {
+                        let (rho, velocity) = problem.star();
+                        Star {
+                            pressure: c * c * rho,
+                            velocity,
+                        }
+                    }
+                    Err(_) => hllc_star(l, r, 1.0),
+                }
+            }
+        }
+    }
+
+    /// The face flux of mass and momentum of an isothermal gas of sound speed `c`, as
+    /// `isothermal_star` (HLLC with gamma = 1, or the exact isothermal solution sampled on
+    /// the face); there is no energy equation, and the energy flux is zero.
+    #[inline(always)]
+    pub fn isothermal_flux<const D: usize>(
+        self,
+        l: &Primitive<D>,
+        r: &Primitive<D>,
+        n: &Vector<D>,
+        c: f64,
+    ) -> Flux<D> {
+        let flux = match self {
+            RiemannSolverKind::Hllc => hllc_flux(l, r, n, 1.0),
+            RiemannSolverKind::Exact => {
+                let (ul, ur) = (l.v.dot(n), r.v.dot(n));
+                match IsothermalRiemann::new(
+                    IsothermalState::new(l.rho, ul),
+                    IsothermalState::new(r.rho, ur),
+                    c,
+                ) {
+                    Ok(problem) => {
+                        let w = problem.sample(0.0);
+                        let upwind = if problem.star().1 >= 0.0 { l } else { r };
+                        let tangential = upwind.v - *n * upwind.v.dot(n);
+                        Primitive {
+                            rho: w.density,
+                            v: tangential + *n * w.velocity,
+                            p: w.pressure,
+                        }
+                        .flux(n, 1.0)
+                    }
+                    Err(_) => hllc_flux(l, r, n, 1.0),
+                }
+            }
+        };
+        Flux {
+            energy: 0.0,
+            ..flux
+        }
+    }
+
     /// The face flux of this solver.
     #[inline(always)]
     pub fn flux<const D: usize>(
@@ -311,6 +382,53 @@ mod tests {
             let b = solver.star(&lm, &rm, g);
             assert!((a.pressure - b.pressure).abs() <= 1e-14 * a.pressure);
             assert!((a.velocity + b.velocity).abs() <= 1e-14);
+        }
+    }
+
+    /// The isothermal star state of the tube rho 1 | 0.25 at rest, c = 1: the exact one is
+    /// rho* = 0.49662, u* = 0.69992 (`analysis::riemann_isothermal`), so p* = c^2 rho*; HLLC in
+    /// its gamma = 1 limit gives p* = 0.4625 and S* = 0.5375 (its integral average, as on Sod
+    /// in the test above); the mirrored problem gives the mirrored star; the flux carries no
+    /// energy.
+    #[test]
+    fn isothermal_star_and_flux() {
+        let l = state(1.0, 0.0, 1.0, 1.0);
+        let r = state(0.25, 0.0, 0.25, 1.0);
+        let e = RiemannSolverKind::Exact.isothermal_star(&l, &r, 1.0);
+        assert!((e.pressure - 0.496_62).abs() < 1e-5, "{e:?}");
+        assert!((e.velocity - 0.699_92).abs() < 1e-5, "{e:?}");
+        let h = RiemannSolverKind::Hllc.isothermal_star(&l, &r, 1.0);
+        assert!((h.pressure / e.pressure - 1.0).abs() < 0.1, "{h:?}");
+        assert!((h.velocity / e.velocity - 1.0).abs() < 0.25, "{h:?}");
+        for solver in [RiemannSolverKind::Hllc, RiemannSolverKind::Exact] {
+            let a = solver.isothermal_star(&l, &r, 1.0);
+            let b = solver.isothermal_star(
+                &FaceState { u: -r.u, ..r },
+                &FaceState { u: -l.u, ..l },
+                1.0,
+            );
+            assert!((a.pressure - b.pressure).abs() <= 1e-14 * a.pressure);
+            assert!((a.velocity + b.velocity).abs() <= 1e-14);
+            let n = Vector::<2>::from_slice(&[1.0, 0.0]);
+            let f = solver.isothermal_flux(
+                &Primitive {
+                    rho: 1.0,
+                    v: Vector::zero(),
+                    p: 1.0,
+                },
+                &Primitive {
+                    rho: 0.25,
+                    v: Vector::zero(),
+                    p: 0.25,
+                },
+                &n,
+                1.0,
+            );
+            assert_eq!(f.energy, 0.0);
+            assert!(
+                f.mass > 0.0 && f.mass.is_finite() && f.momentum.is_finite(),
+                "{f:?}"
+            );
         }
     }
 

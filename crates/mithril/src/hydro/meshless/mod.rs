@@ -75,6 +75,9 @@ pub struct Meshless<K: Kernel> {
     /// Block timesteps (`time.block_levels` > 1): pair terms weighted by the pair's clock
     /// (`Hydrodynamics::PAIR_EXCHANGE`).
     pub block: bool,
+    /// The sound speed of an isothermal gas (`eos.kind = "isothermal"`): the faces then carry
+    /// P = c^2 rho and the isothermal Riemann problem, and no energy.
+    pub isothermal: Option<f64>,
     _kernel: PhantomData<K>,
 }
 
@@ -98,6 +101,10 @@ impl<K: Kernel> Meshless<K> {
             beta,
             dual_energy: 0.0,
             block: false,
+            isothermal: match eos {
+                Eos::Isothermal { sound_speed, .. } => Some(sound_speed),
+                _ => None,
+            },
             _kernel: PhantomData,
         }
     }
@@ -254,6 +261,9 @@ impl<K: Kernel> Meshless<K> {
             for a in 0..D {
                 v[a] = pairwise(v[a], own.vel[a], other.vel[a]);
             }
+        }
+        if let Some(c) = self.isothermal {
+            p = c * c * rho;
         }
         if rho > 0.0 && p > 0.0 {
             (rho, v, p)
@@ -443,7 +453,12 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for Meshless<K> {
         let (rho_l, v_l, p_l) = self.face(pi, pj, &half);
         let (rho_r, v_r, p_r) = self.face(pj, pi, &(-half));
         let v_face = (pi.vel + pj.vel) * 0.5;
-        let g = self.gamma;
+        // The isothermal gas is the ideal gas's gamma -> 1 limit at its faces (c^2 = P/rho).
+        let g = if self.isothermal.is_some() {
+            1.0
+        } else {
+            self.gamma
+        };
         let left = FaceState {
             rho: rho_l,
             u: (v_l - v_face).dot(&n),
@@ -459,7 +474,10 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for Meshless<K> {
         let mut d = FluxSums::<D>::default();
         match self.method {
             Method::FiniteMass => {
-                let star = self.solver.star(&left, &right, g);
+                let star = match self.isothermal {
+                    Some(c) => self.solver.isothermal_star(&left, &right, c),
+                    None => self.solver.star(&left, &right, g),
+                };
                 d.momentum = -(area_vec * star.pressure);
                 d.energy = -(star.pressure * (v_face.dot(&area_vec) + star.velocity * area));
             }
@@ -469,9 +487,11 @@ impl<K: Kernel, const D: usize> Hydrodynamics<D> for Meshless<K> {
                     v: v - v_face,
                     p,
                 };
-                let f = self
-                    .solver
-                    .flux(&prim(rho_l, v_l, p_l), &prim(rho_r, v_r, p_r), &n, g);
+                let (l, r) = (prim(rho_l, v_l, p_l), prim(rho_r, v_r, p_r));
+                let f = match self.isothermal {
+                    Some(c) => self.solver.isothermal_flux(&l, &r, &n, c),
+                    None => self.solver.flux(&l, &r, &n, g),
+                };
                 let energy = f.energy + v_face.dot(&f.momentum) + 0.5 * v_face.norm2() * f.mass;
                 d.mass = -(f.mass * area);
                 // (dm/dt)_(j->i) = -F_m |A_ij| flows in from x_j: times (x_i - x_j)/2.
