@@ -67,3 +67,95 @@ fn grid_inputs_are_checked() {
         .to_string();
     assert!(err.contains("ics.kind") && err.contains("sedov"), "{err}");
 }
+
+const KHI: &str = include_str!("../../../examples/khi.toml");
+
+/// The KHI of `examples/khi.toml` (McNally et al. 2012: contrast 2, smoothed layers L = 0.025,
+/// shear +-0.5, P = 2.5, gamma 5/3, seed n = 2) on the grid at `n`^2 cells (the `[grid]`
+/// defaults: MC limiter, HLLC, Courant 0.4): the seeded mode's amplitude every 0.1 to
+/// t = 1.5 (`analysis::khi`, each cell with its volume), and its growth rate over McNally's
+/// window (0.6, 1.5) and over the part of it where the amplitude is still below 0.1 of the
+/// shear (the linear regime by McNally's own criterion), each as a fraction of the
+/// smoothed-layer linear rate (2.819, `analysis::khi_linear`).
+fn grid_khi_growth(n: usize) -> (f64, f64) {
+    use mithril::analysis::khi::{MCNALLY_LINEAR_PHASE, khi_mode_amplitude, log_growth_rate};
+    use mithril::grid::initial::initial_state;
+    use mithril::grid::{Grid, GridBoundary, GridScheme};
+    use mithril::math::Vector;
+    let (params, _) = common::params(&format!("grid-khi-{n}"), KHI, &[]);
+    let (lo, hi) = (Vector([0.0, 0.0]), Vector([1.0, 1.0]));
+    let gamma = params.eos.gamma;
+    let init = initial_state::<2>(&params.ics, gamma, lo, hi).expect("a grid KHI");
+    let scheme = GridScheme {
+        gamma,
+        courant: params.grid.courant,
+        solver: params.grid.riemann_solver,
+        limiter: params.grid.limiter,
+    };
+    let boundary = [GridBoundary::Periodic; 2];
+    let mut grid = Grid::<2>::new([n, n], lo, hi, boundary, scheme, |x| init(x));
+    let volume = vec![1.0 / (n * n) as f64; n * n];
+    let amplitude = |g: &Grid<2>| {
+        let cells = g.cells_state();
+        let pos: Vec<Vector<2>> = cells.iter().map(|c| c.0).collect();
+        let vel: Vec<Vector<2>> = cells.iter().map(|c| c.1.v).collect();
+        khi_mode_amplitude(&pos, &vel, &volume, lo, hi - lo, 2)
+    };
+    let mut series = vec![(0.0, amplitude(&grid))];
+    for k in 1..=15 {
+        let t = 0.1 * k as f64;
+        grid.run_to(t).expect("grid step");
+        series.push((t, amplitude(&grid)));
+    }
+    let (t0, t1) = MCNALLY_LINEAR_PHASE;
+    let shear = 1.0;
+    let t_linear = series
+        .iter()
+        .filter(|(t, a)| *t <= t1 + 1e-9 && *a <= 0.1 * shear)
+        .map(|(t, _)| *t)
+        .fold(t0, f64::max);
+    let (smooth, _) = crate::pressure_entropy::khi_theory(2.0);
+    let window = log_growth_rate(&series, t0, t1) / smooth;
+    let linear = log_growth_rate(&series, t0, t_linear + 1e-9) / smooth;
+    eprintln!(
+        "grid KHI {n}^2: amplitude {:?}; growth over ({t0}, {t1}) {window:.3} and over ({t0}, \
+         {t_linear:.1}) {linear:.3} of the smoothed-layer rate {smooth:.3}",
+        series
+            .iter()
+            .map(|(_, a)| format!("{a:.3e}"))
+            .collect::<Vec<_>>(),
+    );
+    (window, linear)
+}
+
+/// CI tier, 128^2: the mode grows within 5% of linear theory while it is linear (amplitude
+/// below 0.1 of the shear, 0.6 < t < 1.3 here). Measured 0.960 (256^2: 0.975). Over McNally's
+/// whole window (0.6, 1.5) the rate is 0.908 (256^2: 0.918): the grid's mode passes 0.1 of the
+/// shear at t = 1.3 and starts to saturate, so that window's rate is not converging to the
+/// linear one (MFM gives 0.90 of it, pressure-energy SPH 0.57, both over that window).
+#[test]
+fn khi_grows_at_the_linear_rate_on_the_grid() {
+    let (window, linear) = grid_khi_growth(128);
+    assert!(
+        (linear - 1.0).abs() < 0.05,
+        "linear-phase growth {linear:.3} of the theory"
+    );
+    assert!(
+        window > 0.85,
+        "McNally-window growth {window:.3} of the theory"
+    );
+}
+
+/// Long tier, 512 cells per unit length (issue 15's resolution): within 5% of linear theory
+/// while linear. Measured 1.001 over (0.6, 1.2) (the amplitude is 0.1001 at t = 1.3, just past
+/// the criterion; over (0.6, 1.3) it would be about 0.975 as at 256^2), and 0.920 over
+/// McNally's window. 293 s on two loaded cores.
+#[test]
+#[ignore = "long tier: the grid KHI at 512^2, about 4 minutes"]
+fn khi_grows_at_the_linear_rate_on_the_grid_at_512() {
+    let (_, linear) = grid_khi_growth(512);
+    assert!(
+        (linear - 1.0).abs() < 0.05,
+        "linear-phase growth {linear:.3} of the theory"
+    );
+}

@@ -10,7 +10,7 @@ use crate::math::Vector;
 pub type InitialState<const D: usize> = Box<dyn Fn(&Vector<D>) -> Primitive<D> + Sync>;
 
 /// The `[ics]` kinds a grid run can start from.
-pub const GRID_ICS: &[&str] = &["shock_tube", "lattice", "soundwave", "gresho"];
+pub const GRID_ICS: &[&str] = &["shock_tube", "lattice", "soundwave", "gresho", "khi"];
 
 fn velocity<const D: usize>(v: &[f64]) -> Vector<D> {
     Vector::from_fn(|k| v.get(k).copied().unwrap_or(0.0))
@@ -32,6 +32,24 @@ pub fn initial_state<const D: usize>(
             };
             let (l, r, x0) = (side(&t.left), side(&t.right), t.interface);
             Ok(Box::new(move |x| if x[0] < x0 { l } else { r }))
+        }
+        ics::Params::Khi(k) if D == 2 => {
+            // McNally et al. (2012) eqs. 1-5 at the cell centre: the smoothed layers of rho and
+            // v_x, the seed v_y = A sin(2 pi n x / Lx), uniform pressure.
+            let k = k.clone();
+            let (lx, ly) = (hi[0] - lo[0], hi[1] - lo[1]);
+            let wavenumber = 2.0 * std::f64::consts::PI * k.mode as f64 / lx;
+            Ok(Box::new(move |x| {
+                let y = x[1] - lo[1];
+                let mut v = Vector::zero();
+                v[0] = k.v_x(y, ly);
+                v[1] = k.perturbation * (wavenumber * (x[0] - lo[0])).sin();
+                Primitive {
+                    rho: k.rho(y, ly),
+                    v,
+                    p: k.pressure,
+                }
+            }))
         }
         ics::Params::Lattice(u) => {
             let w = Primitive {
