@@ -228,18 +228,11 @@ fn noh_2d_is_closer_to_the_exact_shell_than_sph() {
 /// An isothermal gas (`eos.kind = "isothermal"`): the tube of `shock_tubes::isothermal_tube`
 /// (rho 1 | 0.25, c = 1, 800 | 200 particles, t = 0.2) against the exact isothermal solution,
 /// with HLLC in its gamma = 1 limit and with the exact isothermal solver at the faces, and
-/// the Sod example's `slope_beta = 0.5`. Measured L1(rho) / L1(v): HLLC 4.35e-3 / 6.27e-3, exact 4.41e-3 / 6.33e-3 (grad-h SPH on the
-/// same particles 4.44e-3 / 6.45e-3; with slope_beta = 1, 5.46e-3 / 7.90e-3); the bounds are
-/// SPH's (5e-3, 1e-2), which the adiabatic solution of the same data misses by 10x.
+/// the Sod example's `slope_beta = 0.5`. Measured L1(rho) / L1(v): HLLC 4.35e-3 / 6.27e-3,
+/// exact 4.41e-3 / 6.33e-3 (grad-h SPH on the same particles 4.44e-3 / 6.45e-3; with
+/// slope_beta = 1, 5.46e-3 / 7.90e-3); the bounds are SPH's (5e-3, 1e-2), which the adiabatic
+/// solution of the same data misses by 10x.
 #[test]
 fn isothermal_shock_tube_matches_the_exact_solution() {
-    for (name, solver) in [
-        ("mfm-iso-hllc", "hydro.riemann_solver=\"hllc\""),
-        ("mfm-iso-exact", "hydro.riemann_solver=\"exact\""),
-    ] {
-        let (rho, v) =
-            shock_tubes::isothermal_tube::<Mfm>(name, &[MFM, solver, "hydro.slope_beta=0.5"]);
-        assert!(rho <= 5e-3, "{name}: L1(rho) = {rho:.3e}");
-        assert!(v <= 1e-2, "{name}: L1(v) = {v:.3e}");
-    }
+    shock_tubes::meshless_isothermal_tubes(MFM, "mfm");
 }

@@ -161,17 +161,9 @@ fn noh_2d_runs_with_the_dual_energy_switch() {
 
 /// An isothermal gas: the tube of `shock_tubes::isothermal_tube` with MFV (mass fluxes of the
 /// isothermal Riemann problem, HLLC with gamma = 1 and the exact isothermal solver;
-/// `slope_beta = 0.5`). Measured L1(rho) / L1(v): HLLC 4.44e-3 / 6.67e-3, exact 4.47e-3 / 6.69e-3 (grad-h SPH 4.44e-3 /
-/// 6.45e-3); SPH's bounds.
+/// `slope_beta = 0.5`). Measured L1(rho) / L1(v): HLLC 4.44e-3 / 6.67e-3, exact 4.47e-3 /
+/// 6.69e-3 (grad-h SPH 4.44e-3 / 6.45e-3); SPH's bounds.
 #[test]
 fn isothermal_shock_tube_matches_the_exact_solution() {
-    for (name, solver) in [
-        ("mfv-iso-hllc", "hydro.riemann_solver=\"hllc\""),
-        ("mfv-iso-exact", "hydro.riemann_solver=\"exact\""),
-    ] {
-        let (rho, v) =
-            shock_tubes::isothermal_tube::<Mfv>(name, &[MFV, solver, "hydro.slope_beta=0.5"]);
-        assert!(rho <= 5e-3, "{name}: L1(rho) = {rho:.3e}");
-        assert!(v <= 1e-2, "{name}: L1(v) = {v:.3e}");
-    }
+    shock_tubes::meshless_isothermal_tubes(MFV, "mfv");
 }

@@ -360,6 +360,21 @@ pub(crate) fn isothermal_tube<S: Hydrodynamics<1> + FromParameters>(
     (n.rho, n.v)
 }
 
+/// A meshless scheme (`scheme`, e.g. `hydro.scheme="mfm"`) on the isothermal tube with each
+/// face solver (HLLC with gamma = 1, the exact isothermal solution) and the Sod example's
+/// `slope_beta = 0.5`, within SPH's bounds below.
+pub(crate) fn meshless_isothermal_tubes(scheme: &str, prefix: &str) {
+    use mithril::hydro::meshless::Meshless;
+    for solver in ["hllc", "exact"] {
+        let name = format!("{prefix}-iso-{solver}");
+        let choice = format!("hydro.riemann_solver=\"{solver}\"");
+        let sets = [scheme, choice.as_str(), "hydro.slope_beta=0.5"];
+        let (rho, v) = isothermal_tube::<Meshless<M4>>(&name, &sets);
+        assert!(rho <= 5e-3, "{name}: L1(rho) = {rho:.3e}");
+        assert!(v <= 1e-2, "{name}: L1(v) = {v:.3e}");
+    }
+}
+
 #[test]
 fn isothermal_shock_tube_matches_the_exact_solution() {
     let (rho, v) = isothermal_tube::<GradhSph<M4>>("iso_tube", &[]);
