@@ -417,11 +417,25 @@ impl Checkpoint {
         n: usize,
         set: &mut impl FieldSet<D>,
     ) -> Result<(), CheckpointError> {
+        self.field_set_allowing(prefix, n, set, &[])
+    }
+
+    /// As `field_set`, except that the fields named in `newer` (added after some checkpoints
+    /// were written) may be absent from the file: they then keep their defaults.
+    pub fn field_set_allowing<const D: usize>(
+        &self,
+        prefix: &str,
+        n: usize,
+        set: &mut impl FieldSet<D>,
+        newer: &[&str],
+    ) -> Result<(), CheckpointError> {
         set.resize(n);
         let mut result = Ok(());
         set.columns_mut(&mut |spec, column| {
-            if result.is_ok() && spec.checkpoint {
-                result = self.column(&format!("{prefix}.{}", spec.name), n, column);
+            let name = format!("{prefix}.{}", spec.name);
+            let absent_newer = newer.contains(&spec.name) && !self.has(&name);
+            if result.is_ok() && spec.checkpoint && !absent_newer {
+                result = self.column(&name, n, column);
             }
         });
         result
@@ -454,6 +468,33 @@ mod tests {
         }
         p.visc.div_v_prev[3] = 1e-300;
         p
+    }
+
+    /// A checkpoint without a field set's newer fields reads with their defaults when they are
+    /// named as newer, and is refused, naming an entry, when they are not.
+    #[test]
+    fn newer_fields_may_be_absent() {
+        let path = temp("newer");
+        let p = sample();
+        let mut w = CheckpointWriter::create(&path).unwrap();
+        w.field_set("gas", &p).unwrap();
+        w.finish().unwrap();
+        let c = Checkpoint::open(&path).unwrap();
+        let with_half = || {
+            let mut q = Particles::<2>::default();
+            q.meshless = Some(Default::default());
+            q
+        };
+        let mut names = Vec::new();
+        crate::hydro::meshless::fields::MeshlessFields::<2>::default()
+            .columns(&mut |s, _| names.push(s.name));
+        let mut q = with_half();
+        c.field_set_allowing("gas", p.len(), &mut q, &names).unwrap();
+        assert_eq!(q.u, p.u);
+        assert_eq!(q.meshless.as_ref().unwrap().since, vec![0.0; p.len()]);
+        let mut q = with_half();
+        let e = c.field_set("gas", p.len(), &mut q).unwrap_err().to_string();
+        assert!(e.contains("gas."), "{e}");
     }
 
     #[test]

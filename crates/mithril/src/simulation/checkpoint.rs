@@ -252,7 +252,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         let n = ckpt.u64("particles")? as usize;
         let mut parts = crate::particles::Particles::<D>::default();
         scheme.add_fields(&mut parts);
-        ckpt.field_set("gas", n, &mut parts)?;
+        ckpt.field_set_allowing("gas", n, &mut parts, NEWER_FIELDS)?;
         let boundary = params.boundary.build::<D>();
         let out_dir = prepare_output(&params, false)?;
         let log_path = out_dir.join("conserved.csv");
@@ -294,7 +294,7 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             sim.checkpoints.initial = Some(conserved_from_array(&ckpt.f64s("initial")?));
         }
         if ckpt.has("half.u_half") {
-            ckpt.field_set("half", n, &mut sim.half)?;
+            ckpt.field_set_allowing("half", n, &mut sim.half, NEWER_FIELDS)?;
         }
         if ckpt.has("block.level") {
             ckpt.field_set::<D>("block", n, &mut sim.block.slots)?;
@@ -312,6 +312,21 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
         Ok(sim)
     }
 }
+
+/// Fields added after checkpoints were first written, which an older checkpoint lacks and
+/// which then start from their defaults: the meshless schemes' block-timestep clock and
+/// impulses (older runs could not put those schemes on block timesteps, and a zero clock makes
+/// the driver set it afresh) and the half-step mass (older runs kept it within one global
+/// step only).
+const NEWER_FIELDS: &[&str] = &[
+    "mass_half",
+    "since",
+    "active",
+    "pending_mass",
+    "pending_momentum",
+    "pending_energy",
+    "pending_lever",
+];
 
 pub(super) fn conserved_to_array(c: &Conserved) -> [f64; 10] {
     let [px, py, pz] = c.momentum;
