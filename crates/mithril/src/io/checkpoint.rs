@@ -489,7 +489,8 @@ mod tests {
         crate::hydro::meshless::fields::MeshlessFields::<2>::default()
             .columns(&mut |s, _| names.push(s.name));
         let mut q = with_half();
-        c.field_set_allowing("gas", p.len(), &mut q, &names).unwrap();
+        c.field_set_allowing("gas", p.len(), &mut q, &names)
+            .unwrap();
         assert_eq!(q.u, p.u);
         assert_eq!(q.meshless.as_ref().unwrap().since, vec![0.0; p.len()]);
         let mut q = with_half();
