@@ -480,10 +480,9 @@ mod tests {
         w.field_set("gas", &p).unwrap();
         w.finish().unwrap();
         let c = Checkpoint::open(&path).unwrap();
-        let with_half = || {
-            let mut q = Particles::<2>::default();
-            q.meshless = Some(Default::default());
-            q
+        let with_half = || Particles::<2> {
+            meshless: Some(Default::default()),
+            ..Default::default()
         };
         let mut names = Vec::new();
         crate::hydro::meshless::fields::MeshlessFields::<2>::default()
