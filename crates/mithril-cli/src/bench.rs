@@ -302,6 +302,7 @@ pub fn run(
     steps: u64,
     repeats: usize,
     block_cycles: u64,
+    sets: &[String],
     report: &mut Report,
 ) -> Result<()> {
     let threads = rayon::current_num_threads();
@@ -310,7 +311,7 @@ pub fn run(
     );
     for &n in sizes {
         let dir = std::env::temp_dir().join(format!("mithril-bench-sedov-{n}"));
-        let params = sedov_params(n, &dir.display().to_string(), &[])?;
+        let params = sedov_params(n, &dir.display().to_string(), sets)?;
         let scheme = gradh_scheme(&params);
         let mut sim = Simulation::<3, _>::new(params, scheme)?;
         let rounds = global_rounds(&mut sim, steps, repeats)?;
@@ -340,7 +341,7 @@ pub fn run(
         drop(sim);
         let _ = std::fs::remove_dir_all(&dir);
         if block_cycles > 0 {
-            run_block(n, block_cycles, steps, repeats, report)?;
+            run_block(n, block_cycles, steps, repeats, sets, report)?;
         }
     }
     Ok(())
@@ -352,10 +353,18 @@ const BLOCK_LEVELS: u32 = 8;
 /// The Sedov blast with block timesteps: `cycles` whole cycles, active updates only; then, for
 /// the cost of an update on the same flow, `repeats` rounds of `steps` global steps from the
 /// state the cycles reached.
-fn run_block(n: usize, cycles: u64, steps: u64, repeats: usize, report: &mut Report) -> Result<()> {
+fn run_block(
+    n: usize,
+    cycles: u64,
+    steps: u64,
+    repeats: usize,
+    sets: &[String],
+    report: &mut Report,
+) -> Result<()> {
     let dir = std::env::temp_dir().join(format!("mithril-bench-sedov-block-{n}"));
-    let levels = format!("time.block_levels={BLOCK_LEVELS}");
-    let params = sedov_params(n, &dir.display().to_string(), &[levels])?;
+    let mut block_sets = sets.to_vec();
+    block_sets.push(format!("time.block_levels={BLOCK_LEVELS}"));
+    let params = sedov_params(n, &dir.display().to_string(), &block_sets)?;
     let scheme = gradh_scheme(&params);
     let mut sim = Simulation::<3, _>::new(params, scheme)?;
     let start_updates = sim.updates;
@@ -390,7 +399,7 @@ fn run_block(n: usize, cycles: u64, steps: u64, repeats: usize, report: &mut Rep
         100.0 * active_fraction
     );
     println!("  best cycle: {}", best.phases.line(best.seconds));
-    let same_flow = global_from(&sim, n, steps, repeats)?;
+    let same_flow = global_from(&sim, n, steps, repeats, sets)?;
     let global_best = fastest(&same_flow);
     println!(
         "  global steps from there ({repeats} x {steps}): {:.4e} updates/s/thread; an update costs {:.2}x as much on block steps",
@@ -426,10 +435,12 @@ fn global_from<S: mithril::hydro::Hydrodynamics<3>>(
     n: usize,
     steps: u64,
     repeats: usize,
+    sets: &[String],
 ) -> Result<Vec<Round>> {
     let dir = std::env::temp_dir().join(format!("mithril-bench-sedov-after-block-{n}"));
-    let begin = format!("simulation.t_begin={:e}", block.time);
-    let params = sedov_params(n, &dir.display().to_string(), &[begin])?;
+    let mut after_sets = sets.to_vec();
+    after_sets.push(format!("simulation.t_begin={:e}", block.time));
+    let params = sedov_params(n, &dir.display().to_string(), &after_sets)?;
     let scheme = gradh_scheme(&params);
     let mut sim = Simulation::<3, _>::from_particles(params, scheme, block.parts.clone())?;
     let rounds = global_rounds(&mut sim, steps, repeats)?;

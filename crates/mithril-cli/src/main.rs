@@ -93,6 +93,9 @@ enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Override a parameter of the Sedov cases (e.g. --set tree.leaf_size=16), as `run`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Run the validation suite: standard problems against their analytic solutions, with a
     /// Markdown report (DIR/report.md) and one PNG figure per problem. Fails if any check fails.
@@ -384,6 +387,7 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             repeats,
             json,
             block_cycles,
+            set,
         } => {
             set_threads(threads)?;
             if repeats == 0 || steps == 0 {
@@ -398,6 +402,7 @@ fn execute(cli: Cli) -> Result<ExitCode> {
                     steps,
                     repeats,
                     block_cycles.unwrap_or(steps),
+                    &set,
                     &mut report,
                 )?;
             }
