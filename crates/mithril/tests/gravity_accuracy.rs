@@ -283,10 +283,9 @@ fn clumped_box(n: usize, seed: u64) -> Particles<3> {
     parts
 }
 
-/// Periodic gravity: the tree (minimum-image multipoles plus the Ewald correction expanded
-/// about correction cells) against direct summation with the exact per-pair Ewald
-/// correction, on a clustered distribution in a periodic unit cube; and a uniform lattice
-/// feels no force.
+/// Periodic gravity: the tree (multipoles at each source's image nearest the target's Ewald grid
+/// centre, plus the correction from the grid's local expansions) against direct summation with
+/// the exact per-pair Ewald correction, on a clustered distribution in a periodic unit cube.
 #[test]
 fn periodic_tree_matches_periodic_direct() {
     let n = 4096;
@@ -335,7 +334,9 @@ fn periodic_tree_matches_periodic_direct() {
             println!(
                 "periodic {method:?} {order:?}: median {med:.2e}, p99 {p99:.2e}, max |dphi| {dphi:.2e}"
             );
-            // Measured 2.3e-3, 2.4e-4, 6.0e-5: each order gains as in open boxes, which needs
+            // Measured 2.3e-3, 2.4e-4, 6.0e-5 (the walk; fmm 1.3e-3, 1.05e-4, 2.4e-5), with the
+            // grid's own error about 7e-6 of the largest correction: each order gains as in
+            // open boxes, which needs
             // the correction expanded to the same order (a monopole-only Ewald term, as in
             // GANDALF, would cap the octupole at the quadrupole's error).
             let bound = match order {
@@ -367,18 +368,14 @@ fn periodic_tree_matches_periodic_direct() {
     );
 }
 
-/// Periodic gravity at a resolution where the Ewald correction comes from the target groups'
-/// local expansions (leaves and nodes smaller than L/20): N = 65536 on the clumped
-/// distribution, against direct summation with the table's Ewald correction per pair at a
-/// sample of 400 particles. The quadrupole and octupole bounds are those of the N = 4096 test,
-/// where leaves are too large for the expansion and each particle sums the cells itself.
-/// Measured: quadrupole p99 6.1e-4, octupole 1.3e-4 with the sources imaged about each group
-/// centre (5.7e-4 and 1.3e-4 when the sources near a group's faces were summed per particle,
-/// 2.3x and 1.6x slower; 5.55e-4 and 1.30e-4 with per-particle sums throughout, 3.3-3.8x
-/// slower again). Long tier, about 1.5 minutes on two threads:
-/// `cargo test --release -- --ignored periodic_tree_with`.
+/// Periodic gravity at N = 65536 on the clumped distribution, against direct summation with the
+/// table's Ewald correction per pair at a sample of 400 particles, with the bounds of the
+/// N = 4096 test. Measured: quadrupole p99 5.6e-4, octupole 1.3e-4; the correction takes 0.05 s
+/// (0.6 s with the grid's one-time set-up) against the walk's 5-6 s on two threads, where the
+/// per-group expansions it replaced took 20-30 s (5.7e-4 and 1.3e-4). Long tier, about 20 s
+/// on two threads: `cargo test --release -- --ignored periodic_tree_with`.
 #[test]
-#[ignore = "long tier: N = 65536 periodic gravity, about 1.5 minutes"]
+#[ignore = "long tier: N = 65536 periodic gravity, about 20 seconds"]
 fn periodic_tree_with_expanded_correction_matches_sampled_direct_sum() {
     use mithril::gravity::ewald::Ewald;
     let n = 65536;
@@ -427,7 +424,7 @@ fn periodic_tree_with_expanded_correction_matches_sampled_direct_sum() {
         let (med, p99) = (err[err.len() / 2], err[err.len() * 99 / 100]);
         println!(
             "periodic {order:?}, N = {n}: median {med:.2e}, p99 {p99:.2e}; Ewald {:.3} s of \
-             walk {:.3} s, {} of {n} particles from group expansions",
+             walk {:.3} s, {} of {n} particles from the grid's expansions",
             stats.seconds_ewald, stats.seconds_walk, stats.ewald_expanded
         );
         assert!(p99 < bound, "{order:?}: p99 {p99:.3e} >= {bound:e}");

@@ -109,7 +109,7 @@ const ALPHA_TABLE: f64 = 6.0;
 
 /// Splitting parameter of [`Ewald::eval_exact`], in units of 1/L: a different split from the
 /// table's, so that comparing the two also checks that the result does not depend on alpha.
-const ALPHA_EXACT: f64 = 2.0;
+pub(crate) const ALPHA_EXACT: f64 = 2.0;
 
 /// Both sums are cut where the Gaussian factor falls to exp(-SPLIT_CUT^2) ~ 5e-19: real space at
 /// alpha |r - nL| = SPLIT_CUT, Fourier space at k / (2 alpha) = SPLIT_CUT. This leaves terms well
@@ -394,7 +394,7 @@ fn fourier_h_cut(l: f64, alpha: f64) -> f64 {
 /// chi and all its derivatives to order t at `r` (|r_i| <= L/2) by the direct Ewald sums with
 /// splitting parameter `alpha`: real space, the Fourier sum over half of k-space (k and -k
 /// together), and the background constant pi / (alpha^2 L^3).
-fn direct_sums(r: [f64; 3], l: f64, alpha: f64, t: usize) -> Vec<f64> {
+pub(crate) fn direct_sums(r: [f64; 3], l: f64, alpha: f64, t: usize) -> Vec<f64> {
     let mut out = vec![0.0; n_upto(t)];
     let mut work = vec![0.0; (t + 1).pow(4)];
     add_real_space(r, l, alpha, t, &mut out, &mut work);

@@ -7,6 +7,7 @@
 //! tree is rebuilt or re-stocked.
 
 pub mod ewald;
+pub mod ewald_grid;
 pub mod external_field;
 pub mod fields;
 pub mod green;

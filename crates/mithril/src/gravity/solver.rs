@@ -10,7 +10,8 @@
 use rayon::prelude::*;
 
 use super::Params;
-use super::ewald::{Ewald, EwaldTerms};
+use super::ewald::Ewald;
+use super::ewald_grid::EwaldGrid;
 use super::green::Green;
 use super::local::{Coefficients, LocalPlan, N_COMP, Weights};
 use super::mac::Criterion;
@@ -317,6 +318,15 @@ impl DirectList {
         self.zeta.push(s.zeta);
     }
 
+    /// `from` with each position moved to its image nearest `g`.
+    fn image_about<const D: usize>(&mut self, from: &DirectList, g: &Vector<3>, b: &Boundary<D>) {
+        self.clear();
+        for j in 0..from.len() {
+            let s = from.source(j);
+            self.push(*g - min_image(*g - s.pos, b), &s);
+        }
+    }
+
     /// Entry `j` as a source.
     #[inline(always)]
     fn source(&self, j: usize) -> Source {
@@ -340,8 +350,8 @@ pub struct Stats {
     pub seconds_moments: f64,
     pub seconds_walk: f64,
     pub seconds_ewald: f64,
-    /// Target particles whose Ewald correction came from their group's local expansion (the
-    /// rest, in leaves too large for one, summed the correction cells themselves).
+    /// Target particles whose Ewald correction came from the Ewald grid's local expansions
+    /// (every active particle in a periodic cube under the tree walks).
     pub ewald_expanded: u64,
     /// Cell-cell interactions of the `fmm` walk: one per target node and cell, each added to
     /// the node's local expansion.
@@ -362,33 +372,18 @@ pub struct Gravity<L: PairLaw> {
     /// What the walk reads of each node, packed in tree order (see `WalkCell`).
     cells: Vec<WalkCell>,
     sources: Vec<Source>,
-    /// Ewald correction table, built on the first evaluation in a periodic cube, and the plan
-    /// of its local expansions.
+    /// Ewald correction table (the `direct` method's per-pair sums) and grid (the tree walks'
+    /// expansions, `ewald_grid.rs`), built on the first evaluation in a periodic cube.
     ewald: Option<Ewald>,
-    ewald_plan: Option<LocalPlan>,
+    ewald_grid: Option<EwaldGrid>,
     /// The `fmm` walk's expansions, and each node's source weights for them.
     fmm: Option<Fmm>,
     weights: Vec<Weights>,
-    /// Per node, in a periodic cube with the Ewald correction: the centre of the Ewald target
-    /// group the node lies in (at or below it), for groups small enough to share one local
-    /// expansion of the correction; empty otherwise. Below such a centre g every source
-    /// particle is taken at its image nearest g, by the walk and the correction alike.
-    anchors: Vec<Option<Vector<3>>>,
-    /// With anchors: the members of each leaf too large to be one correction cell, split into
-    /// compact clusters (`Cluster`), and each node's range of them (empty for other nodes).
-    clusters: Vec<Cluster>,
-    cluster_members: Vec<(Vector<3>, f64)>,
-    leaf_clusters: Vec<std::ops::Range<u32>>,
-}
-
-/// Part of a leaf's members that is compact enough to be one Ewald correction cell: its
-/// moments, bounding box, and range in `Gravity::cluster_members`.
-#[derive(Clone, Copy)]
-struct Cluster {
-    moments: Moments,
-    lo: Vector<3>,
-    hi: Vector<3>,
-    members: (u32, u32),
+    /// Per node, in a periodic cube under the tree walks: the box spanned by the Ewald grid
+    /// centres of the cells its members lie in (`EwaldGrid::centre_of`); empty otherwise. Every
+    /// particle takes each source at its image nearest its own grid centre, in the walk and in
+    /// the correction alike (see `ewald_grid.rs`).
+    anchor_boxes: Vec<(Vector<3>, Vector<3>)>,
 }
 
 /// What the cell-cell interactions of the `fmm` walk need: the local expansion's plan, the
@@ -417,16 +412,8 @@ impl Fmm {
 /// Orders of the `fmm` local expansion beyond the multipole's error power.
 const FMM_EXTRA_ORDER: usize = 1;
 
-/// Correction cells of the Ewald sum: a cell is used whole when its extent b_max is below
-/// this fraction of L/2, the distance from any separation in the fundamental cell to the
-/// nearest singularity of the correction chi (the nearest non-primary image). The relative
-/// truncation error of an order-p cell is then at most about 0.1^(p+1).
-const EWALD_CELL: f64 = 0.1;
-
-/// Target groups of the Ewald correction's local expansion: nodes whose half-diagonal is below
-/// this fraction of L (leaves otherwise). The expansion's truncation in the target offset then
-/// errs by about (2 EWALD_GROUP)^(K+1) of the correction.
-const EWALD_GROUP: f64 = 0.07;
+/// Cells per side of the Ewald grid (`ewald_grid.rs`).
+const EWALD_CELLS: usize = super::ewald_grid::DEFAULT_CELLS;
 
 fn pad<const D: usize>(v: &Vector<D>) -> Vector<3> {
     Vector(v.to_3d())
@@ -441,13 +428,10 @@ impl<L: PairLaw> Gravity<L> {
             cells: Vec::new(),
             sources: Vec::new(),
             ewald: None,
-            ewald_plan: None,
+            ewald_grid: None,
             fmm: None,
             weights: Vec::new(),
-            anchors: Vec::new(),
-            clusters: Vec::new(),
-            cluster_members: Vec::new(),
-            leaf_clusters: Vec::new(),
+            anchor_boxes: Vec::new(),
         }
     }
 
@@ -489,34 +473,6 @@ impl<L: PairLaw> Gravity<L> {
         }
     }
 
-    /// Splits the members of every leaf with b_max >= `limit` into compact clusters (b_max <
-    /// `limit`, or single particles) by recursive halving along the longest side of their box,
-    /// so that sparse regions enter the Ewald expansions as cells rather than particle by
-    /// particle.
-    fn build_clusters<const D: usize>(&mut self, tree: &Tree<D>, limit: f64) {
-        self.clusters.clear();
-        self.cluster_members.clear();
-        self.leaf_clusters.clear();
-        self.leaf_clusters.resize(tree.nodes.len(), 0..0);
-        for (k, node) in tree.nodes.iter().enumerate() {
-            if !node.is_leaf() || self.moments[k].b_max < limit {
-                continue;
-            }
-            let first = self.clusters.len() as u32;
-            let start = self.cluster_members.len();
-            self.cluster_members
-                .extend(self.sources[node.range()].iter().map(|s| (s.pos, s.mass)));
-            let end = self.cluster_members.len();
-            split_cluster(
-                &mut self.cluster_members,
-                start..end,
-                limit,
-                &mut self.clusters,
-            );
-            self.leaf_clusters[k] = first..self.clusters.len() as u32;
-        }
-    }
-
     fn load_sources<const D: usize>(&mut self, parts: &Particles<D>) {
         self.sources.clear();
         self.sources.extend((0..parts.len()).map(|i| Source {
@@ -554,26 +510,19 @@ impl<L: PairLaw> Gravity<L> {
         let mut out = vec![(Vector::<3>::zero(), 0.0); n];
         let periodic = periodic_cube(boundary);
         if let Some(l) = periodic {
-            // The local expansion of the correction about target groups keeps the source
-            // orders and two further orders in the target offset (local.rs): derivatives of
-            // chi to 2, 4 and 5.
-            let order = match self.params.multipole {
-                Order::Monopole => 2,
-                Order::Quadrupole => 4,
-                Order::Octupole => 5,
-            };
-            let order = if self.params.method == super::Method::Direct {
-                1
+            if self.params.method == super::Method::Direct {
+                if self.ewald.as_ref().is_none_or(|e| e.box_len() != l) {
+                    self.ewald = Some(Ewald::new(l, 1));
+                }
             } else {
-                order
-            };
-            if self
-                .ewald
-                .as_ref()
-                .is_none_or(|e| e.box_len() != l || e.max_order() != order)
-            {
-                self.ewald = Some(Ewald::new(l, order));
-                self.ewald_plan = Some(LocalPlan::new(order, self.params.multipole));
+                let lo = pad(&boundary.lo);
+                if self
+                    .ewald_grid
+                    .as_ref()
+                    .is_none_or(|g| !g.fits(&lo, l, EWALD_CELLS))
+                {
+                    self.ewald_grid = Some(EwaldGrid::new(lo, l, EWALD_CELLS));
+                }
             }
         }
         let stats = match self.params.method {
@@ -585,28 +534,19 @@ impl<L: PairLaw> Gravity<L> {
                 let t0 = std::time::Instant::now();
                 self.build_moments(tree);
                 let t1 = std::time::Instant::now();
-                self.anchors.clear();
-                if let Some(ewald) = self.ewald.as_ref().filter(|_| periodic.is_some()) {
-                    self.anchors.resize(tree.nodes.len(), None);
-                    for (g, expand) in ewald_groups(tree, EWALD_GROUP * ewald.box_len()) {
-                        if expand {
-                            let node = &tree.nodes[g as usize];
-                            let centre = (pad(&node.lo) + pad(&node.hi)) * 0.5;
-                            let end = if node.next == NONE {
-                                tree.nodes.len()
-                            } else {
-                                node.next as usize
-                            };
-                            self.anchors[g as usize..end].fill(Some(centre));
-                        }
-                    }
-                    let limit = EWALD_CELL * 0.5 * ewald.box_len();
-                    self.build_clusters(tree, limit);
+                self.anchor_boxes.clear();
+                if let Some(grid) = self.ewald_grid.as_ref().filter(|_| periodic.is_some()) {
+                    self.anchor_boxes.extend(tree.nodes.iter().map(|node| {
+                        (
+                            grid.centre_of(&pad(&node.lo)),
+                            grid.centre_of(&pad(&node.hi)),
+                        )
+                    }));
                 }
                 let mut stats = self.walk(tree, parts, boundary, active, &mut out);
                 let t2 = std::time::Instant::now();
                 if periodic.is_some() {
-                    stats.ewald_expanded = self.ewald_correction(tree, boundary, active, &mut out);
+                    stats.ewald_expanded = self.ewald_correction(active, &mut out);
                 }
                 stats.seconds_moments = (t1 - t0).as_secs_f64();
                 stats.seconds_walk = (t2 - t1).as_secs_f64();
@@ -696,277 +636,32 @@ impl<L: PairLaw> Gravity<L> {
         }
     }
 
-    /// Adds the periodic (Ewald) correction, -grad chi expanded about each correction cell's
-    /// centre of mass to the order in use (Hernquist, Bouchet & Suto 1991):
-    ///   a = -[M d1 + 1/2 Q_jk d3_ijk - 1/6 O_jkl d4_ijkl],
-    ///   phi = M chi + 1/2 Q_jk d2_jk - 1/6 O_jkl d3_jkl.
-    /// Correction cells are the largest nodes with b_max < EWALD_CELL L/2 (leaves otherwise).
-    ///
-    /// chi is smooth on the scale of the box, so the cells' sum is expanded once about each
-    /// target group's centre g (`local.rs`, order K = the table's `max_order`): one table
-    /// evaluation per group and cell instead of one per particle and cell. Target groups are
-    /// the largest nodes whose half-diagonal is below EWALD_GROUP L; a leaf larger than that
-    /// has its particles sum the cells one by one, at their own minimum images.
-    ///
-    /// Within an expanded group every source is taken at its image nearest g, not nearest
-    /// each particle, and the walk does the same (`Gravity::anchors`): the pair's Newtonian
-    /// part and its correction then use one image, whose sum is the periodic interaction
-    /// whichever image it is, and chi continued past the faces stays smooth over the group
-    /// (its nearest singularity, another image, is at least L/2 from any minimum image). So no
-    /// source near g's faces needs summing per particle. Returns the number of particles
-    /// served by an expansion.
-    fn ewald_correction<const D: usize>(
-        &self,
-        tree: &Tree<D>,
-        boundary: &Boundary<D>,
-        active: Option<&[bool]>,
-        out: &mut [(Vector<3>, f64)],
-    ) -> u64 {
-        let is_active = |s: usize| active.is_none_or(|m| m[s]);
-        let (Some(ewald), Some(plan)) = (self.ewald.as_ref(), self.ewald_plan.as_ref()) else {
+    /// Adds the periodic (Ewald) correction to every active particle: the local expansion of
+    /// its grid cell (`ewald_grid.rs`, Hernquist, Bouchet & Suto 1991 for chi), all cells'
+    /// expansions at once by FFT, so O(N + M^3 log M). The walk has taken each source at its
+    /// image nearest the particle's grid centre, as the expansion does. Returns the number of
+    /// particles served.
+    fn ewald_correction(&mut self, active: Option<&[bool]>, out: &mut [(Vector<3>, f64)]) -> u64 {
+        let sources = &self.sources;
+        let Some(grid) = self.ewald_grid.as_mut() else {
             return 0;
         };
-        let mut groups = Vec::new();
-        let mut rest = out;
-        for (g, expand) in ewald_groups(tree, EWALD_GROUP * ewald.box_len()) {
-            let (head, tail) = rest.split_at_mut(tree.nodes[g as usize].count as usize);
-            groups.push((g, expand, head));
-            rest = tail;
-        }
-        let order = self.params.multipole;
-        groups
-            .into_par_iter()
-            .with_min_len(COSTLY_ITEMS)
-            .filter(|(g, _, _)| tree.nodes[*g as usize].range().any(is_active))
-            .map_init(EwaldSources::default, |src, (g, expand, chunk)| {
-                let group = &tree.nodes[g as usize];
-                let lo = pad(&group.lo);
-                let hi = pad(&group.hi);
-                let centre = (lo + hi) * 0.5;
-                let range = group.range();
-                if !expand {
-                    // Each particle sums the group's cells and points itself.
-                    self.ewald_sources(tree, &lo, &hi, boundary, ewald.box_len(), src);
-                    src.near.append(&mut src.cells);
-                    src.exact.append(&mut src.points);
-                    for (o, s) in chunk.iter_mut().zip(range) {
-                        if is_active(s) {
-                            let (a, p) =
-                                self.ewald_at(tree, ewald, &self.sources[s].pos, boundary, src);
-                            o.0 += a;
-                            o.1 += p;
-                        }
-                    }
+        grid.compute(sources.iter().map(|s| (s.pos, s.mass)));
+        let grid = &*grid;
+        out.par_iter_mut()
+            .zip(sources.par_iter())
+            .enumerate()
+            .with_min_len(1024)
+            .map(|(i, (o, s))| {
+                if active.is_some_and(|m| !m[i]) {
                     return 0;
                 }
-                // Every source at its image nearest the centre, as the walk takes it below an
-                // anchor: the correction chi continued across the faces is smooth over the group.
-                self.ewald_sources_about(tree, &centre, boundary, ewald.box_len(), src);
-                let mut c = [0.0; N_COMP];
-                let at = |x: Vector<3>| ewald.eval_all(ewald.wrap(min_image(centre - x, boundary)));
-                for &(x, m) in src.points.iter() {
-                    plan.add_point(&mut c, m, &at(x));
-                }
-                for &k in src.cells.iter() {
-                    let mo = &self.moments[k as usize];
-                    plan.add(&mut c, &LocalPlan::weights(mo, order), &at(mo.com));
-                }
-                for mo in src.parts.iter() {
-                    plan.add(&mut c, &LocalPlan::weights(mo, order), &at(mo.com));
-                }
-                let mut expanded = 0u64;
-                for (o, s) in chunk.iter_mut().zip(range) {
-                    if is_active(s) {
-                        expanded += 1;
-                        let (a, p) = plan.field(&c, self.sources[s].pos - centre);
-                        o.0 += a;
-                        o.1 += p;
-                    }
-                }
-                expanded
+                let (a, p) = grid.field(&s.pos);
+                o.0 += a;
+                o.1 += p;
+                1
             })
             .sum()
-    }
-
-    /// The Ewald correction sources seen from the point `g`, each at its image nearest g:
-    /// compact cells (b_max < EWALD_CELL L/2) that do not straddle g's minimum-image faces
-    /// (`cells`, or `points` for coincident particles); a compact leaf that does is split into
-    /// its members' image classes, each one cell (`parts`) if still compact; and the compact
-    /// clusters of larger leaves (`Gravity::build_clusters`; `parts`, or `points` if one
-    /// straddles or is a single particle).
-    fn ewald_sources_about<const D: usize>(
-        &self,
-        tree: &Tree<D>,
-        g: &Vector<3>,
-        boundary: &Boundary<D>,
-        box_len: f64,
-        src: &mut EwaldSources,
-    ) {
-        let limit = EWALD_CELL * 0.5 * box_len;
-        src.clear();
-        let mut k = 0u32;
-        while k != NONE {
-            let node = &tree.nodes[k as usize];
-            let mo = &self.moments[k as usize];
-            let compact = mo.b_max < limit;
-            let straddles =
-                compact && boxes_straddle(g, g, &pad(&node.lo), &pad(&node.hi), boundary);
-            if compact && !straddles {
-                if mo.b_max == 0.0 {
-                    src.points.push((mo.com, mo.mass));
-                } else {
-                    src.cells.push(k);
-                }
-                k = node.next;
-            } else if node.is_leaf() {
-                let members = &self.sources[node.range()];
-                if straddles {
-                    // Image classes: the members' images nearest g, one cell per class.
-                    src.class.clear();
-                    src.class.extend(members.iter().map(|s| {
-                        let x = *g - min_image(*g - s.pos, boundary);
-                        (x, s.mass)
-                    }));
-                    src.class.sort_unstable_by_key(|&(x, _)| {
-                        image_key(&x, &node.lo, &node.hi, boundary)
-                    });
-                    let mut rest = &src.class[..];
-                    while let Some(&(x0, _)) = rest.first() {
-                        let key = image_key(&x0, &node.lo, &node.hi, boundary);
-                        let n = rest
-                            .iter()
-                            .take_while(|(x, _)| image_key(x, &node.lo, &node.hi, boundary) == key)
-                            .count();
-                        let (run, tail) = rest.split_at(n);
-                        let cell = Moments::of_points(run.iter().copied());
-                        if cell.b_max < limit {
-                            src.parts.push(cell);
-                        } else {
-                            src.points.extend_from_slice(run);
-                        }
-                        rest = tail;
-                    }
-                } else {
-                    // A leaf too large for one cell: its compact clusters, each whole unless
-                    // it straddles g's faces.
-                    let range = self.leaf_clusters.get(k as usize).cloned().unwrap_or(0..0);
-                    if range.is_empty() {
-                        src.points.extend(members.iter().map(|s| (s.pos, s.mass)));
-                    }
-                    for cl in &self.clusters[range.start as usize..range.end as usize] {
-                        let run =
-                            &self.cluster_members[cl.members.0 as usize..cl.members.1 as usize];
-                        if cl.moments.b_max == 0.0 || boxes_straddle(g, g, &cl.lo, &cl.hi, boundary)
-                        {
-                            src.points.extend_from_slice(run);
-                        } else {
-                            src.parts.push(cl.moments);
-                        }
-                    }
-                }
-                k = node.next;
-            } else {
-                k = node.first_child;
-            }
-        }
-    }
-
-    /// The Ewald correction sources of a target box [lo, hi]: compact cells (b_max <
-    /// EWALD_CELL L/2) that do not straddle the minimum-image faces seen from the box, so that
-    /// the cell's centre-of-mass image is every member's minimum image, as in the Newtonian
-    /// part (`cells`, or `points` for a cell of coincident particles); compact cells that do
-    /// straddle (`near`, summed per particle, which is a box of zero extent); and the
-    /// particles of larger leaves (`points`, or `exact` per particle if they straddle).
-    fn ewald_sources<const D: usize>(
-        &self,
-        tree: &Tree<D>,
-        lo: &Vector<3>,
-        hi: &Vector<3>,
-        boundary: &Boundary<D>,
-        box_len: f64,
-        src: &mut EwaldSources,
-    ) {
-        let limit = EWALD_CELL * 0.5 * box_len;
-        src.clear();
-        let mut k = 0u32;
-        while k != NONE {
-            let node = &tree.nodes[k as usize];
-            let mo = &self.moments[k as usize];
-            if mo.b_max < limit {
-                if boxes_straddle(lo, hi, &pad(&node.lo), &pad(&node.hi), boundary) {
-                    src.near.push(k);
-                } else if mo.b_max == 0.0 {
-                    src.points.push((mo.com, mo.mass));
-                } else {
-                    src.cells.push(k);
-                }
-                k = node.next;
-            } else if node.is_leaf() {
-                for s in &self.sources[node.range()] {
-                    if boxes_straddle(lo, hi, &s.pos, &s.pos, boundary) {
-                        src.exact.push((s.pos, s.mass));
-                    } else {
-                        src.points.push((s.pos, s.mass));
-                    }
-                }
-                k = node.next;
-            } else {
-                k = node.first_child;
-            }
-        }
-    }
-
-    /// The correction at one particle `xi` from the sources its group left to particles:
-    /// `exact` points, and the `near` cells, each used whole unless it straddles the faces
-    /// seen from `xi` itself (then opened, down to its particles).
-    fn ewald_at<const D: usize>(
-        &self,
-        tree: &Tree<D>,
-        ewald: &Ewald,
-        xi: &Vector<3>,
-        boundary: &Boundary<D>,
-        src: &mut EwaldSources,
-    ) -> (Vector<3>, f64) {
-        let order = self.params.multipole;
-        let m = match order {
-            Order::Monopole => 1,
-            Order::Quadrupole => 3,
-            Order::Octupole => 4,
-        };
-        let (mut acc, mut pot) = (Vector::<3>::zero(), 0.0);
-        let mut point = |x: &Vector<3>, mass: f64| {
-            let (phi, d1) = ewald.eval_monopole(min_image(*xi - *x, boundary));
-            acc -= Vector(d1) * mass;
-            pot += mass * phi;
-        };
-        for (x, mass) in src.exact.iter() {
-            point(x, *mass);
-        }
-        src.stack.clear();
-        src.stack.extend_from_slice(&src.near);
-        let mut cells = Vector::<3>::zero();
-        let mut cells_pot = 0.0;
-        while let Some(k) = src.stack.pop() {
-            let node = &tree.nodes[k as usize];
-            let mo = &self.moments[k as usize];
-            if !boxes_straddle(xi, xi, &pad(&node.lo), &pad(&node.hi), boundary) {
-                if mo.b_max == 0.0 {
-                    point(&mo.com, mo.mass);
-                } else {
-                    let dx = ewald.wrap(min_image(*xi - mo.com, boundary));
-                    let (a, p) = ewald_cell(mo, &ewald.eval_upto(dx, m), order);
-                    cells += a;
-                    cells_pot += p;
-                }
-            } else if node.is_leaf() {
-                for s in &self.sources[node.range()] {
-                    point(&s.pos, s.mass);
-                }
-            } else {
-                src.stack.extend(children(tree, k));
-            }
-        }
-        (acc + cells, pot + cells_pot)
     }
 
     fn walk<const D: usize>(
@@ -1056,7 +751,11 @@ impl<L: PairLaw> Gravity<L> {
             periodic: boundary.any_periodic(),
             fmm: self.fmm.as_ref(),
             weights: &self.weights,
-            anchors: &self.anchors,
+            anchor_boxes: &self.anchor_boxes,
+            grid: self
+                .ewald_grid
+                .as_ref()
+                .filter(|_| !self.anchor_boxes.is_empty()),
         };
         // Tasks: the subtrees met first below a size of n / (32 threads); each task re-walks
         // the path from the root to its subtree (cheap: a few nodes) so tasks are independent.
@@ -1150,6 +849,10 @@ struct TaskScratch<const D: usize> {
     cells: CellList,
     queue: Vec<u32>,
     direct: DirectList,
+    /// The direct list imaged about one grid centre (`imaged_about`), for leaves whose
+    /// particles lie in several cells of the Ewald grid.
+    imaged: DirectList,
+    imaged_about: Option<Vector<3>>,
     /// First slot of the task's output chunk.
     start: usize,
     /// `fmm`: the local expansion of the target at each depth, about its centre of mass (the
@@ -1176,9 +879,10 @@ struct WalkCtx<'a, L: PairLaw, const D: usize> {
     fmm: Option<&'a Fmm>,
     /// Source weights per node (`fmm` only).
     weights: &'a [Weights],
-    /// Per node, the Ewald group centre its sources are imaged about (`Gravity::anchors`;
-    /// empty: none).
-    anchors: &'a [Option<Vector<3>>],
+    /// Per node, the box of Ewald grid centres its particles image their sources about
+    /// (`Gravity::anchor_boxes`; empty: none), and the grid.
+    anchor_boxes: &'a [(Vector<3>, Vector<3>)],
+    grid: Option<&'a EwaldGrid>,
 }
 
 impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
@@ -1191,11 +895,13 @@ impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
         let cc = &self.cells[c as usize];
         let reach = tc.r_max.max(cc.r_max);
         let b = self.boundary;
-        if let Some(g) = self.anchor(t) {
-            // One image for all of c, the one nearest the group centre g.
+        if let Some((glo, ghi)) = self.anchor(t) {
+            // One image for all of c, the one nearest every grid centre of t's particles.
             let s = self.image(t, cc) - cc.com;
             let d2_box = open_box_distance2::<D>(&tc.lo, &tc.hi, &(cc.lo + s), &(cc.hi + s));
-            return d2_box > reach * reach && !boxes_straddle(&g, &g, &cc.lo, &cc.hi, b);
+            return d2_box > reach * reach
+                && !boxes_straddle(glo, ghi, &cc.lo, &cc.hi, b)
+                && !straddles(tn, &self.tree.nodes[c as usize], b);
         }
         let d2_box = if self.periodic {
             let cn = &self.tree.nodes[c as usize];
@@ -1209,10 +915,10 @@ impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
         !(self.periodic && straddles(tn, &self.tree.nodes[c as usize], b))
     }
 
-    /// The Ewald group centre target `t` images its sources about, if any.
+    /// The box of Ewald grid centres target `t`'s particles image their sources about, if any.
     #[inline(always)]
-    fn anchor(&self, t: u32) -> Option<Vector<3>> {
-        self.anchors.get(t as usize).copied().flatten()
+    fn anchor(&self, t: u32) -> Option<&(Vector<3>, Vector<3>)> {
+        self.anchor_boxes.get(t as usize)
     }
 
     /// Where target `t` sees the centre of mass of cell `cc`: in a periodic box, at the image
@@ -1223,7 +929,9 @@ impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
         if !self.periodic {
             return cc.com;
         }
-        let g = self.anchor(t).unwrap_or(self.cells[t as usize].com);
+        let g = self
+            .anchor(t)
+            .map_or(self.cells[t as usize].com, |(lo, hi)| (*lo + *hi) * 0.5);
         g - min_image(g - cc.com, self.boundary)
     }
 
@@ -1299,6 +1007,7 @@ impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
         defer.clear();
         let inherited = scratch.cells.len();
         scratch.direct.clear();
+        scratch.imaged_about = None;
         scratch.queue.clear();
         scratch.queue.append(&mut check);
         while let Some(c) = scratch.queue.pop() {
@@ -1325,10 +1034,10 @@ impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
                     let r = cc.start as usize..(cc.start + cc.count) as usize;
                     let direct = &mut scratch.direct;
                     match self.anchor(t) {
-                        Some(g) => self.sources[r]
-                            .iter()
-                            .for_each(|s| direct.push(g - min_image(g - s.pos, self.boundary), s)),
-                        None => self.sources[r].iter().for_each(|s| direct.push(s.pos, s)),
+                        Some((g, ghi)) if g == ghi => self.sources[r].iter().for_each(|s| {
+                            direct.push(*g - min_image(*g - s.pos, self.boundary), s)
+                        }),
+                        _ => self.sources[r].iter().for_each(|s| direct.push(s.pos, s)),
                     }
                 } else {
                     defer.push(c);
@@ -1357,11 +1066,22 @@ impl<L: PairLaw, const D: usize> WalkCtx<'_, L, D> {
                 let (a, p) = scratch.cells.field::<P>(&si.pos, self.eps2);
                 acc += a;
                 pot += p;
-                // Below an anchor the direct list holds the images already.
-                let (ad, pd) = if self.periodic && self.anchor(t).is_none() {
-                    self.law.sum_direct::<true, D>(&si, &scratch.direct, b)
-                } else {
-                    self.law.sum_direct::<false, D>(&si, &scratch.direct, b)
+                let (ad, pd) = match (self.anchor(t), self.grid) {
+                    // All of the leaf in one grid cell: the list holds the images already.
+                    (Some((glo, ghi)), _) if glo == ghi => {
+                        self.law.sum_direct::<false, D>(&si, &scratch.direct, b)
+                    }
+                    // Several: the images nearest this particle's own grid centre.
+                    (Some(_), Some(grid)) => {
+                        let g = grid.centre_of(&si.pos);
+                        if scratch.imaged_about != Some(g) {
+                            scratch.imaged.image_about(&scratch.direct, &g, b);
+                            scratch.imaged_about = Some(g);
+                        }
+                        self.law.sum_direct::<false, D>(&si, &scratch.imaged, b)
+                    }
+                    _ if self.periodic => self.law.sum_direct::<true, D>(&si, &scratch.direct, b),
+                    _ => self.law.sum_direct::<false, D>(&si, &scratch.direct, b),
                 };
                 out[s - scratch.start] = (acc + ad, pot + pd);
             }
@@ -1667,42 +1387,6 @@ fn periodic_cube<const D: usize>(b: &Boundary<D>) -> Option<f64> {
     Some(b.hi[0] - b.lo[0])
 }
 
-/// One cell's Ewald correction (acceleration, potential), per unit G, to `order`.
-#[inline(always)]
-fn ewald_cell(mo: &Moments, t: &EwaldTerms, order: Order) -> (Vector<3>, f64) {
-    use super::ewald::sym_index;
-    use super::multipole::{sym2, sym3};
-    let mut acc = Vector(t.d1) * (-mo.mass);
-    let mut pot = mo.mass * t.phi;
-    if order == Order::Monopole {
-        return (acc, pot);
-    }
-    for j in 0..3 {
-        for k in 0..3 {
-            let q = 0.5 * mo.quad[sym2(j, k)];
-            pot += q * t.d2[sym_index(&[j, k])];
-            for i in 0..3 {
-                acc[i] -= q * t.d3[sym_index(&[i, j, k])];
-            }
-        }
-    }
-    if order == Order::Quadrupole {
-        return (acc, pot);
-    }
-    for j in 0..3 {
-        for k in 0..3 {
-            for l in 0..3 {
-                let o = mo.oct[sym3(j, k, l)] / 6.0;
-                pot -= o * t.d3[sym_index(&[j, k, l])];
-                for i in 0..3 {
-                    acc[i] += o * t.d4[sym_index(&[i, j, k, l])];
-                }
-            }
-        }
-    }
-    (acc, pot)
-}
-
 /// Whether some separation between a point of the box [glo, ghi] and a point of the box
 /// [lo, hi] (3-vectors, the first D axes used) crosses a minimum-image face (|dx_k| >= L/2 on a
 /// periodic axis k) when the second box is placed at the image nearest the first: then the
@@ -1738,107 +1422,6 @@ fn straddles<const D: usize>(
         &pad(&node.hi),
         b,
     )
-}
-
-/// Ewald correction sources of one target group (see `Gravity::ewald_sources`), and the
-/// stack of the per-particle walk over the `near` cells.
-#[derive(Default)]
-struct EwaldSources {
-    cells: Vec<u32>,
-    points: Vec<(Vector<3>, f64)>,
-    near: Vec<u32>,
-    exact: Vec<(Vector<3>, f64)>,
-    stack: Vec<u32>,
-    /// Image classes of straddling leaves, as cells (`ewald_sources_about`), and the scratch
-    /// of imaged members they are made from.
-    parts: Vec<Moments>,
-    class: Vec<(Vector<3>, f64)>,
-}
-
-impl EwaldSources {
-    fn clear(&mut self) {
-        self.cells.clear();
-        self.points.clear();
-        self.near.clear();
-        self.exact.clear();
-        self.parts.clear();
-    }
-}
-
-/// Appends the clusters of `members[range]` to `out`: the whole range if it is one particle or
-/// compact (b_max < `limit`), else its two halves along the longest side of its box.
-fn split_cluster(
-    members: &mut [(Vector<3>, f64)],
-    range: std::ops::Range<usize>,
-    limit: f64,
-    out: &mut Vec<Cluster>,
-) {
-    let run = &mut members[range.clone()];
-    let moments = Moments::of_points(run.iter().copied());
-    let mut lo = run[0].0;
-    let mut hi = run[0].0;
-    for (x, _) in run.iter() {
-        for a in 0..3 {
-            lo[a] = lo[a].min(x[a]);
-            hi[a] = hi[a].max(x[a]);
-        }
-    }
-    if run.len() == 1 || moments.b_max < limit {
-        out.push(Cluster {
-            moments,
-            lo,
-            hi,
-            members: (range.start as u32, range.end as u32),
-        });
-        return;
-    }
-    let ext = hi - lo;
-    let axis = (0..3).fold(0, |best, a| if ext[a] > ext[best] { a } else { best });
-    run.sort_unstable_by(|p, q| p.0[axis].total_cmp(&q.0[axis]));
-    let mid = range.start + run.len() / 2;
-    split_cluster(members, range.start..mid, limit, out);
-    split_cluster(members, mid..range.end, limit, out);
-}
-
-/// The target groups of the Ewald correction, in tree order, covering every slot once: the
-/// largest nodes whose half-diagonal is at most `limit`, and the leaves larger than that. The
-/// flag says whether the group is small enough to share one local expansion.
-fn ewald_groups<const D: usize>(tree: &Tree<D>, limit: f64) -> Vec<(u32, bool)> {
-    let mut groups = Vec::new();
-    let mut k = 0u32;
-    while k != NONE {
-        let node = &tree.nodes[k as usize];
-        let small = 0.5 * (node.hi - node.lo).norm() <= limit;
-        if node.is_leaf() || small {
-            groups.push((k, small));
-            k = node.next;
-        } else {
-            k = node.first_child;
-        }
-    }
-    groups
-}
-
-/// Which periodic image of a node's box [lo, hi] the point `x` (an image of a member) lies in:
-/// per periodic axis, below, inside or above the box, packed in base 3.
-fn image_key<const D: usize>(
-    x: &Vector<3>,
-    lo: &Vector<D>,
-    hi: &Vector<D>,
-    b: &Boundary<D>,
-) -> u32 {
-    let mut key = 0;
-    for k in 0..D {
-        let side = if !b.is_periodic(k) {
-            1
-        } else {
-            let l = b.hi[k] - b.lo[k];
-            let centre = 0.5 * (lo[k] + hi[k]);
-            ((x[k] - centre) / l).round() as i64 + 1
-        };
-        key = 3 * key + side.clamp(0, 2) as u32;
-    }
-    key
 }
 
 /// The expansion order of the walk's const parameter P (0, 2 or 3).

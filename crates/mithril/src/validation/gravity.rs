@@ -290,8 +290,8 @@ fn mode_amplitude(p: &Particles<3>, k: f64) -> f64 {
 /// ln A(t) sampled every 0.05 up to t = 0.6 is the linear-theory rate
 /// Gamma = sqrt(4 pi G rho0 - c_s^2 k^2) (the Jeans 1902 dispersion relation
 /// omega^2 = c_s^2 k^2 - 4 pi G rho0 on its unstable branch) within 5%
-/// (`tests/self_gravity.rs`, `jeans_wave_grows_at_the_linear_rate`, 16^3). Full tier only
-/// (about 100 s on one loaded core: the Ewald sums), at the test's 16^3.
+/// (`tests/self_gravity.rs`, `jeans_wave_grows_at_the_linear_rate`, 16^3). Both tiers, at the
+/// test's 16^3 (a few seconds: the Ewald correction comes from the grid's expansions).
 pub(super) fn jeans(_tier: Tier, dir: &Path) -> Result<Outcome> {
     let n = 16;
     let k = 2.0 * std::f64::consts::PI;

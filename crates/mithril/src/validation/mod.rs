@@ -381,7 +381,7 @@ static PROBLEMS: [Problem; 19] = [
         name: "jeans",
         description: "Jeans (1902) instability, periodic 3D, Ewald gravity: growth rate vs the dispersion relation",
         run: gravity::jeans,
-        full_only: Some("16^3 with Ewald gravity to t = 0.6 takes about 100 s on one loaded core"),
+        full_only: None,
         compare: None,
     },
     Problem {
