@@ -1,6 +1,7 @@
 //! Local (Taylor) expansions about a target centre of the potential of multipole sources, for
-//! a smooth kernel given by its Cartesian derivatives: the periodic (Ewald) correction chi, or
-//! the Newtonian Green's function (`green.rs`) in the cell-cell walk.
+//! a smooth kernel given by its Cartesian derivatives: the Newtonian Green's function
+//! (`green.rs`) in the cell-cell walk. (The periodic correction has its own grid of expansions,
+//! `ewald_grid.rs`, whose sources carry dipoles about the cell centres.)
 //!
 //! With Cartesian multi-indices a, e (a = (a_x, a_y, a_z), |a| = a_x + a_y + a_z,
 //! a! = a_x! a_y! a_z!, y^e = y_x^e_x y_y^e_y y_z^e_z), a source of moments M_e = sum_j m_j y_j^e
