@@ -199,14 +199,6 @@ impl LocalPlan {
         }
     }
 
-    /// Adds a point mass `m` (only e = 0).
-    #[inline]
-    pub fn add_point(&self, c: &mut Coefficients, m: f64, d: &[f64; N_COMP]) {
-        for (ci, di) in c[..n_upto(self.k)].iter_mut().zip(&d[..n_upto(self.k)]) {
-            *ci += m * di;
-        }
-    }
-
     /// Acceleration and potential of the expansion at offset `d` from its centre.
     #[inline]
     pub fn field(&self, c: &Coefficients, d: Vector<3>) -> (Vector<3>, f64) {
@@ -343,12 +335,6 @@ mod tests {
                 assert!((acc[k] + g).abs() < 1e-6, "axis {k}: {} vs {}", acc[k], -g);
             }
         }
-        // Point masses: the same expansion with e = 0 only is exact for one point.
-        let mut cp = [0.0; N_COMP];
-        plan.add_point(&mut cp, 2.0, &derivs((x0 - Vector([0.1, 0.2, 0.3])).0));
-        let d = Vector([0.3, 0.1, -0.2]);
-        let want = 2.0 * chi((x0 + d - Vector([0.1, 0.2, 0.3])).0);
-        assert!((plan.field(&cp, d).1 - want).abs() < 1e-12 * want.abs());
     }
 
     /// M2L with the Newtonian Green's function: a cluster's moments expanded about a distant
