@@ -370,8 +370,8 @@ fn periodic_tree_matches_periodic_direct() {
 
 /// Periodic gravity at N = 65536 on the clumped distribution, against direct summation with the
 /// table's Ewald correction per pair at a sample of 400 particles, with the bounds of the
-/// N = 4096 test. Measured: quadrupole p99 5.6e-4, octupole 1.3e-4; the correction takes 0.05 s
-/// (0.6 s with the grid's one-time set-up) against the walk's 5-6 s on two threads, where the
+/// N = 4096 test. Measured: quadrupole p99 5.6e-4, octupole 1.3e-4; the correction takes 0.04-0.05
+/// s (and 0.3-0.5 s once to set up the grid) against the walk's 5-6 s on two threads, where the
 /// per-group expansions it replaced took 20-30 s (5.7e-4 and 1.3e-4). Long tier, about 20 s
 /// on two threads: `cargo test --release -- --ignored periodic_tree_with`.
 #[test]

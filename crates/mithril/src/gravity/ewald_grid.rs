@@ -37,7 +37,8 @@
 //! default), potential 3e-8 and 6e-9 (`grid_expansion_matches_the_direct_sum_of_chi`).
 //!
 //! Cost per evaluation: the moments and the field, O(N) with 35 terms each; 35 forward and 35
-//! inverse FFTs of M^3 and 35^2 products per wave vector, 0.04 s at M = 27 on two threads;
+//! inverse FFTs of M^3 and 35^2 products per wave vector of the half spectrum (the other half
+//! is their conjugate), about 0.02 s at M = 27 on two threads;
 //! once per box, chi's derivatives to order 8 at the octant's grid displacements and their
 //! 165 transforms, 0.4 s.
 //!
@@ -254,20 +255,27 @@ impl EwaldGrid {
         }
         let forward = &*self.forward;
         moments.par_iter_mut().for_each(|q| fft3(q, m, forward));
-        // L^_a(k) = sum_b (-1)^|b| T^_(a+b)(k) Q^_b(k).
+        // L^_a(k) = sum_b (-1)^|b| T^_(a+b)(k) Q^_b(k), on the wave vectors with k_z <= M/2:
+        // L_a is real, so L^_a(-k) is the complex conjugate of L^_a(k).
         let kernel = &self.kernel_hat;
         let sign = &self.moment_sign;
+        let half = m.div_ceil(2) * m * m;
         let mut locals: Vec<Vec<Complex<f64>>> = self
             .sum_index
             .par_iter()
             .map(|row| {
                 let mut out = vec![Complex::new(0.0, 0.0); n3];
                 for (b, (&g, q)) in row.iter().zip(&moments).enumerate() {
-                    let t = &kernel[g as usize];
+                    let t = &kernel[g as usize][..half];
                     let s = sign[b];
-                    for ((o, tk), qk) in out.iter_mut().zip(t).zip(q) {
+                    for ((o, tk), qk) in out[..half].iter_mut().zip(t).zip(&q[..half]) {
                         *o += tk * qk * s;
                     }
+                }
+                for n in half..n3 {
+                    let (kx, ky, kz) = (n % m, (n / m) % m, n / (m * m));
+                    let mirror = (((m - kz) % m * m) + (m - ky) % m) * m + (m - kx) % m;
+                    out[n] = out[mirror].conj();
                 }
                 out
             })
