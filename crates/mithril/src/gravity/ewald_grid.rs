@@ -46,7 +46,7 @@
 //!
 //! The sum above takes each source at its image nearest the target's grid centre G, not
 //! nearest the target itself. The tree walk must take the same image for the pair's Newtonian
-//! part (`Gravity::anchor_box`): then the pair's total, Newtonian plus correction, is the
+//! part (`Gravity::anchor_boxes`): then the pair's total, Newtonian plus correction, is the
 //! periodic interaction whichever image it is, and no pair needs a per-particle fix.
 
 use rayon::prelude::*;
@@ -187,14 +187,6 @@ impl EwaldGrid {
             sum_index,
             local: vec![[0.0; N_P]; m * m * m],
         }
-    }
-
-    pub fn cells(&self) -> usize {
-        self.cells
-    }
-
-    pub fn box_len(&self) -> f64 {
-        self.box_len
     }
 
     /// Whether this grid was built for the cube [box_lo, box_lo + box_len)^3 with `cells`.
