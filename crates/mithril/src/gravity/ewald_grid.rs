@@ -55,6 +55,7 @@ use rustfft::{Fft, FftPlanner};
 use std::sync::Arc;
 
 use super::ewald::{ALPHA_EXACT, comp, direct_sums, exponents, n_upto};
+use super::local::factorial3;
 use crate::math::Vector;
 
 /// Cells per side of the grid (odd, so that grid displacements have a unique minimum image):
@@ -77,7 +78,7 @@ pub struct EwaldGrid {
     box_lo: Vector<3>,
     box_len: f64,
     /// Fourier transforms of T_g(Delta) = D^g chi(Delta) over the grid displacements, one array
-    /// of M^3 per component g of orders 0..=2P.
+    /// per component g of orders 0..=2P, on the half spectrum k_z <= M/2 that `compute` reads.
     kernel_hat: Vec<Vec<Complex<f64>>>,
     forward: Arc<dyn Fft<f64>>,
     inverse: Arc<dyn Fft<f64>>,
@@ -93,10 +94,6 @@ pub struct EwaldGrid {
 /// Exponents of all components of orders 0..=m, in storage order.
 fn all_exponents(m: usize) -> Vec<[usize; 3]> {
     (0..=m).flat_map(exponents).collect()
-}
-
-fn factorial(n: usize) -> f64 {
-    (1..=n).map(|k| k as f64).product()
 }
 
 impl EwaldGrid {
@@ -150,6 +147,8 @@ impl EwaldGrid {
                     *v = Complex::new(sign * row[g], 0.0);
                 }
                 fft3(&mut data, m, &*forward);
+                // The product reads the half spectrum k_z <= M/2 only (`compute`).
+                data.truncate(m.div_ceil(2) * m * m);
                 data
             })
             .collect();
@@ -207,14 +206,19 @@ impl EwaldGrid {
         idx
     }
 
-    /// Centre of the grid cell holding `x`: the point its Ewald images are taken about.
+    /// Centre of the grid cell with per-axis index `idx`.
     #[inline(always)]
-    pub fn centre_of(&self, x: &Vector<3>) -> Vector<3> {
-        let idx = self.cell_of(x);
+    fn cell_centre(&self, idx: &[usize; 3]) -> Vector<3> {
         let h = self.box_len / self.cells as f64;
         Vector(std::array::from_fn(|k| {
             self.box_lo[k] + (idx[k] as f64 + 0.5) * h
         }))
+    }
+
+    /// Centre of the grid cell holding `x`: the point its Ewald images are taken about.
+    #[inline(always)]
+    pub fn centre_of(&self, x: &Vector<3>) -> Vector<3> {
+        self.cell_centre(&self.cell_of(x))
     }
 
     /// Computes the local coefficients of every cell from the sources (position inside the
@@ -222,19 +226,17 @@ impl EwaldGrid {
     pub fn compute(&mut self, sources: impl Iterator<Item = (Vector<3>, f64)>) {
         let m = self.cells;
         let n3 = m * m * m;
-        let h = self.box_len / m as f64;
         let inv_fact: Vec<f64> = self
             .moment_exps
             .iter()
-            .map(|e| 1.0 / (factorial(e[0]) * factorial(e[1]) * factorial(e[2])))
+            .map(|e| 1.0 / factorial3(e[0], e[1], e[2]))
             .collect();
         // Q_c^b = sum m y^b / b!, moment-major for the transforms.
         let mut moments = vec![vec![Complex::new(0.0, 0.0); n3]; N_P];
         for (x, mass) in sources {
             let idx = self.cell_of(&x);
             let cell = (idx[2] * m + idx[1]) * m + idx[0];
-            let y: [f64; 3] =
-                std::array::from_fn(|k| x[k] - (self.box_lo[k] + (idx[k] as f64 + 0.5) * h));
+            let y = x - self.cell_centre(&idx);
             let mut pw = [[1.0; ORDER + 1]; 3];
             for (k, p) in pw.iter_mut().enumerate() {
                 for a in 1..=ORDER {
@@ -258,7 +260,7 @@ impl EwaldGrid {
             .map(|row| {
                 let mut out = vec![Complex::new(0.0, 0.0); n3];
                 for (b, (&g, q)) in row.iter().zip(&moments).enumerate() {
-                    let t = &kernel[g as usize][..half];
+                    let t = &kernel[g as usize];
                     let s = sign[b];
                     for ((o, tk), qk) in out[..half].iter_mut().zip(t).zip(&q[..half]) {
                         *o += tk * qk * s;
@@ -288,10 +290,8 @@ impl EwaldGrid {
     pub fn field(&self, x: &Vector<3>) -> (Vector<3>, f64) {
         let m = self.cells;
         let idx = self.cell_of(x);
-        let h = self.box_len / m as f64;
         let coef = &self.local[(idx[2] * m + idx[1]) * m + idx[0]];
-        let t: [f64; 3] =
-            std::array::from_fn(|k| x[k] - (self.box_lo[k] + (idx[k] as f64 + 0.5) * h));
+        let t = *x - self.cell_centre(&idx);
         // t^a / a! per axis.
         let mut pw = [[1.0; ORDER + 1]; 3];
         for (k, p) in pw.iter_mut().enumerate() {

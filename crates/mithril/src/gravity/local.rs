@@ -220,7 +220,7 @@ impl LocalPlan {
 }
 
 /// a! b! c!.
-fn factorial3(a: usize, b: usize, c: usize) -> f64 {
+pub(crate) fn factorial3(a: usize, b: usize, c: usize) -> f64 {
     let f = |n: usize| (1..=n).product::<usize>() as f64;
     f(a) * f(b) * f(c)
 }
