@@ -21,28 +21,23 @@ impl Kernel for M4 {
     const NAME: &'static str = "m4";
     const SUPPORT: f64 = 2.0;
 
+    /// Written without branches, as the sum of the two truncated cubes
+    /// f = (2 - q)_+^3 / 4 - (1 - q)_+^3 with (x)_+ = max(x, 0), which equals the piecewise
+    /// form above on every interval: which piece a neighbour falls in is hard to predict, and
+    /// a select-free form vectorises.
     #[inline(always)]
     fn f(q: f64) -> f64 {
-        if q < 1.0 {
-            1.0 + q * q * (0.75 * q - 1.5)
-        } else if q < 2.0 {
-            let t = 2.0 - q;
-            0.25 * t * t * t
-        } else {
-            0.0
-        }
+        let t = (2.0 - q).max(0.0);
+        let s = (1.0 - q).max(0.0);
+        0.25 * t * t * t - s * s * s
     }
 
+    /// df/dq = -3/4 (2 - q)_+^2 + 3 (1 - q)_+^2, branch-free as `f`.
     #[inline(always)]
     fn df(q: f64) -> f64 {
-        if q < 1.0 {
-            q * (2.25 * q - 3.0)
-        } else if q < 2.0 {
-            let t = 2.0 - q;
-            -0.75 * t * t
-        } else {
-            0.0
-        }
+        let t = (2.0 - q).max(0.0);
+        let s = (1.0 - q).max(0.0);
+        3.0 * s * s - 0.75 * t * t
     }
 
     #[inline(always)]
