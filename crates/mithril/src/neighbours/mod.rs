@@ -7,6 +7,7 @@
 //! `finish_force` hooks on data the scheme itself packed.
 
 pub mod images;
+mod local_list;
 pub mod record;
 
 use std::marker::PhantomData;
@@ -24,6 +25,7 @@ use crate::particles::Particles;
 use crate::tree::Tree;
 
 use images::{Reflection, for_each_image};
+use local_list::LocalList;
 pub use record::NeighbourLists;
 
 /// Settings of the h-rho solve.
@@ -267,12 +269,7 @@ pub fn density_loop<K: Kernel, const D: usize>(
         .with_min_len(COSTLY_ITEMS)
         .filter(|(leaf, _)| tree.nodes[*leaf as usize].range().any(is_active))
         .map_init(
-            || {
-                (
-                    Candidates::<D, DensityData<D>>::new(),
-                    Vec::<(f64, f64, f64, f64)>::new(),
-                )
-            },
+            || (Candidates::<D, DensityData<D>>::new(), LocalList::default()),
             |(cands, local), (leaf, chunk)| {
                 let node = &tree.nodes[leaf as usize];
                 let (lo, hi) = active_box(node, &parts.pos, active);
@@ -307,22 +304,16 @@ pub fn density_loop<K: Kernel, const D: usize>(
                                 if let Some(f) = module_sum {
                                     let hinv = 1.0 / sums.h;
                                     sums.module_sum = local
+                                        .r
                                         .iter()
-                                        .map(|&(r, m, _, _)| m * f.at(r * hinv))
+                                        .zip(&local.mass)
+                                        .map(|(&r, &m)| m * f.at(r * hinv))
                                         .sum::<f64>();
                                 }
                                 if weights.is_some() {
-                                    let h = sums.h;
-                                    let support = K::SUPPORT * h;
-                                    let (mut y, mut dy) = (0.0, 0.0);
-                                    for &(r, _, _, w) in local.iter() {
-                                        if r < support {
-                                            y += w * K::w::<D>(r, h);
-                                            dy += w * K::dw_dh::<D>(r, h);
-                                        }
-                                    }
-                                    sums.weighted = y;
-                                    sums.weighted_dh = dy;
+                                    let by_weight = local.sums::<K, D>(sums.h, true);
+                                    sums.weighted = by_weight.value;
+                                    sums.weighted_dh = by_weight.dh;
                                 }
                                 chunk[k] = sums;
                             }
@@ -437,7 +428,7 @@ fn solve_h<K: Kernel, const D: usize, const WRAP: bool>(
     boundary: &Boundary<D>,
     settings: &DensitySettings,
     cands: &mut Candidates<D, DensityData<D>>,
-    local: &mut Vec<(f64, f64, f64, f64)>,
+    local: &mut LocalList,
     radius: f64,
 ) -> std::result::Result<Option<DensitySums<D>>, String> {
     let xi = parts.pos[s];
@@ -450,26 +441,20 @@ fn solve_h<K: Kernel, const D: usize, const WRAP: bool>(
             "h is set by the scheme's weight (hydro.h_from), which must be positive: got {wi:e}"
         ));
     }
-    // Candidates within the gathered radius of this particle:
-    // (r, m_j, (v_j - v_i) . r_ij / r, w_j).
-    local.clear();
+    // Candidates within the gathered radius of this particle.
     let r2max = radius * radius;
     cands.distances2::<WRAP>(&xi, boundary);
     // Those within the radius first, without a branch per candidate (`hits_within`).
     let hits = hits_within(&cands.r2, r2max, None, &mut cands.hits);
-    for &j in &cands.hits[..hits] {
-        let j = j as usize;
-        let r2 = cands.r2[j];
+    local.fill(hits, |k, list| {
+        let j = cands.hits[k] as usize;
         let c = &cands.data[j];
         let dx = separation::<D, WRAP>(boundary, &xi, &cands.position(j));
-        let r = r2.sqrt();
-        let vdot = if r > 0.0 {
-            (c.vel - vi).dot(&dx) / r
-        } else {
-            0.0
-        };
-        local.push((r, c.mass, vdot, c.weight));
-    }
+        list.r[k] = cands.r2[j];
+        list.mass[k] = c.mass;
+        list.mass_vdot[k] = c.mass * (c.vel - vi).dot(&dx);
+        list.weight[k] = c.weight;
+    });
     let dim = D as f64;
     let eta_d = settings.eta.powi(D as i32);
     let h_cap = radius / K::SUPPORT;
@@ -478,19 +463,8 @@ fn solve_h<K: Kernel, const D: usize, const WRAP: bool>(
     for _ in 0..settings.max_iterations {
         // Sums at the current h; if h turns out converged they are the answer, so the
         // velocity divergence and neighbour count are accumulated in the same pass.
-        let (mut rho, mut dwdh, mut div) = (0.0, 0.0, 0.0);
-        let mut neighbours = 0u32;
-        let support = K::SUPPORT * h;
-        for &(r, m, vdot, w) in local.iter() {
-            if r < support {
-                let c = if by_weight { w } else { m };
-                neighbours += 1;
-                rho += c * K::w::<D>(r, h);
-                dwdh += c * K::dw_dh::<D>(r, h);
-                // sum_j m_j (v_j - v_i) . grad_i W(r_ij, h_i)
-                div += m * vdot * K::dw_dr::<D>(r, h);
-            }
-        }
+        let at_h = local.sums::<K, D>(h, by_weight);
+        let (mut rho, mut dwdh) = (at_h.value, at_h.dh);
         let target = mi * eta_d / h.powi(D as i32);
         let f = rho - target;
         let df = dwdh + dim * target / h;
@@ -517,13 +491,8 @@ fn solve_h<K: Kernel, const D: usize, const WRAP: bool>(
             // Converged: h and the sums at h agree to the tolerance.
             if by_weight {
                 // h is fixed; the mass density and its h-derivative at that h.
-                (rho, dwdh) = (0.0, 0.0);
-                for &(r, m, _, _) in local.iter() {
-                    if r < support {
-                        rho += m * K::w::<D>(r, h);
-                        dwdh += m * K::dw_dh::<D>(r, h);
-                    }
-                }
+                let by_mass = local.sums::<K, D>(h, false);
+                (rho, dwdh) = (by_mass.value, by_mass.dh);
             }
             if !(rho > 0.0) || !rho.is_finite() {
                 return Err(format!("non-positive or non-finite density {rho:e}"));
@@ -532,8 +501,8 @@ fn solve_h<K: Kernel, const D: usize, const WRAP: bool>(
                 h,
                 rho,
                 dw_dh: dwdh,
-                div_v_sum: div,
-                neighbours,
+                div_v_sum: at_h.div,
+                neighbours: at_h.neighbours,
                 ..Default::default()
             };
             if settings.velocity_gradient {
@@ -559,17 +528,19 @@ fn unconverged_h_message(
     iterations: u32,
     h: f64,
     (lo, hi): (f64, f64),
-    local: &[(f64, f64, f64, f64)],
+    local: &LocalList,
 ) -> String {
     // The particle itself is one candidate at r = 0.
     let on_top = local
+        .r
         .iter()
-        .filter(|c| c.0 == 0.0)
+        .filter(|&&r| r == 0.0)
         .count()
         .saturating_sub(1);
     let nearest = local
+        .r
         .iter()
-        .map(|c| c.0)
+        .copied()
         .filter(|&r| r > 0.0)
         .fold(f64::INFINITY, f64::min);
     let mut text = format!(
