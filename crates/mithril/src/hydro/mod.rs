@@ -207,7 +207,7 @@ pub mod riemann;
 pub mod sph_common;
 
 use crate::kernel::Kernel;
-use crate::math::{Matrix, Vector};
+use crate::math::{LANES, Lanes, Matrix, Vector};
 use crate::particles::Particles;
 
 /// A particle's mass and velocity as a kick sees them.
@@ -361,6 +361,27 @@ pub trait Hydrodynamics<const D: usize>: Sync + Send {
         dx: Vector<D>,
         r: f64,
     );
+    /// `force_pair` for the neighbours `pj[..n]` of one particle at once (1 <= n <= `LANES`;
+    /// the entries from n on repeat earlier ones and must be ignored), their separations and
+    /// distances in lanes. By default one pair at a time. A scheme whose pair terms are
+    /// written in `math::Real` evaluates them in SIMD lanes instead, adding each lane's terms
+    /// in lane order so that its sums are those of the one-at-a-time loop.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn force_lanes<K: Kernel>(
+        &self,
+        acc: &mut Self::ForceAcc,
+        pi: &Self::Packed,
+        pj: [&Self::Packed; LANES],
+        dx: &[Lanes; D],
+        r: Lanes,
+        n: usize,
+    ) {
+        for (l, pj) in pj.iter().enumerate().take(n) {
+            let dx = Vector::from_fn(|k| dx[k].0[l]);
+            self.force_pair::<K>(acc, pi, pj, dx, r.0[l]);
+        }
+    }
     /// Stores the accumulated hydro acceleration and heating of particle `i`.
     fn finish_force(&self, parts: &mut Particles<D>, i: usize, acc: &Self::ForceAcc);
     /// The scheme's timestep limit for particle `i` (after `finish_force`).

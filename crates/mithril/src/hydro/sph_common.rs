@@ -2,7 +2,7 @@
 //! dissipative pair terms (artificial viscosity and conductivity) with the pair's contribution
 //! to a_i, du_i/dt and the signal velocity. Each scheme supplies only its own pressure term.
 
-use crate::math::Vector;
+use crate::math::{LANES, Lanes, Real, Vector};
 use crate::viscosity::Viscosity;
 use crate::viscosity::conductivity::Conductivity;
 
@@ -14,57 +14,200 @@ pub struct ForceAcc<const D: usize> {
     pub v_signal: f64,
 }
 
-/// The neighbour-side quantities the shared terms read.
+/// The neighbour-side quantities the shared terms read, of one particle (`f64`) or of lanes
+/// of particles (`Lanes`).
 #[derive(Clone, Copy, Debug)]
-pub struct PairSide {
-    pub mass: f64,
-    pub h: f64,
-    pub rho: f64,
-    pub sound_speed: f64,
-    pub alpha: f64,
-    pub u: f64,
-    pub pressure: f64,
+pub struct PairSide<T = f64> {
+    pub mass: T,
+    pub h: T,
+    pub rho: T,
+    pub sound_speed: T,
+    pub alpha: T,
+    pub u: T,
+    pub pressure: T,
 }
 
-/// Adds to the pair's force factor `f` and energy term `du` (already holding the scheme's
-/// pressure terms) the artificial viscosity Pi_ij with the mean kernel gradient
-/// g_bar = (g_i + g_j)/2: f += Pi_ij g_bar, du += Pi_ij w g_bar / 2 (Monaghan 1997; Price 2012
-/// eq. 101), and the artificial conductivity (Price 2008 eq. 28; Wadsley et al. 2008); then
-/// adds the pair to particle i's sums: a_i -= m_j f dx / r, du_i/dt += m_j du, and the signal
-/// velocity. `w` = (v_i - v_j) . dx / r. The order of the additions is fixed: results do not
-/// depend on which scheme calls.
+impl PairSide {
+    /// Lane l holds `sides[l]`.
+    #[inline(always)]
+    pub fn lanes(sides: [&PairSide; LANES]) -> PairSide<Lanes> {
+        let lane = |f: fn(&PairSide) -> f64| Lanes::from_fn(|l| f(sides[l]));
+        PairSide {
+            mass: lane(|s| s.mass),
+            h: lane(|s| s.h),
+            rho: lane(|s| s.rho),
+            sound_speed: lane(|s| s.sound_speed),
+            alpha: lane(|s| s.alpha),
+            u: lane(|s| s.u),
+            pressure: lane(|s| s.pressure),
+        }
+    }
+}
+
+/// What one pair adds to particle i's force sums.
+#[derive(Clone, Copy, Debug)]
+pub struct PairTerms<T, const D: usize> {
+    pub dv_dt: [T; D],
+    pub du_dt: T,
+    pub v_signal: T,
+}
+
+/// The pair's terms from its force factor `f` and energy term `du` (holding the scheme's
+/// pressure terms) with the artificial viscosity Pi_ij at the mean kernel gradient
+/// g_bar = (g_i + g_j)/2 added: f += Pi_ij g_bar, du += Pi_ij w g_bar / 2 (Monaghan 1997;
+/// Price 2012 eq. 101), and the artificial conductivity (Price 2008 eq. 28; Wadsley et al.
+/// 2008): dv_i/dt = -m_j f dx / r, du_i/dt = m_j du, and the signal velocity.
+/// `w` = (v_i - v_j) . dx / r. One pair (`T = f64`) or lanes of pairs (`Lanes`), by the same
+/// operations.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn add_dissipation_and_accumulate<const D: usize>(
+pub fn pair_terms<T: Real, const D: usize>(
     viscosity: &Viscosity,
     conductivity: &Conductivity,
-    acc: &mut ForceAcc<D>,
-    i: &PairSide,
-    j: &PairSide,
-    dx: Vector<D>,
-    r: f64,
-    w: f64,
-    g_bar: f64,
-    mut f: f64,
-    mut du: f64,
-) {
-    let rinv = 1.0 / r;
-    let rho_bar = 0.5 * (i.rho + j.rho);
+    i: &PairSide<T>,
+    j: &PairSide<T>,
+    dx: &[T; D],
+    r: T,
+    w: T,
+    g_bar: T,
+    f: T,
+    du: T,
+) -> PairTerms<T, D> {
+    let rinv = T::splat(1.0) / r;
+    let rho_bar = T::splat(0.5) * (i.rho + j.rho);
     let pi_ij = viscosity.pi_ij(
-        0.5 * (i.alpha + j.alpha),
+        T::splat(0.5) * (i.alpha + j.alpha),
         w,
         r,
         i.sound_speed,
         j.sound_speed,
         rho_bar,
-        0.5 * (i.h + j.h),
+        T::splat(0.5) * (i.h + j.h),
     );
-    f += pi_ij * g_bar;
-    du += 0.5 * pi_ij * w * g_bar;
-    du += conductivity.du_dt(i.u, j.u, i.pressure, j.pressure, w, rho_bar, g_bar);
-    acc.acc -= dx * (j.mass * f * rinv);
-    acc.du_dt += j.mass * du;
-    acc.v_signal = acc
-        .v_signal
-        .max(viscosity.signal_velocity(w, i.sound_speed, j.sound_speed));
+    let f = f + pi_ij * g_bar;
+    let du = du + T::splat(0.5) * pi_ij * w * g_bar;
+    let du = du + conductivity.du_dt(i.u, j.u, i.pressure, j.pressure, w, rho_bar, g_bar);
+    let kick = j.mass * f * rinv;
+    PairTerms {
+        dv_dt: std::array::from_fn(|k| -(dx[k] * kick)),
+        du_dt: j.mass * du,
+        v_signal: viscosity.signal_velocity(w, i.sound_speed, j.sound_speed),
+    }
+}
+
+impl<const D: usize> ForceAcc<D> {
+    /// Adds one pair's terms.
+    #[inline(always)]
+    pub fn add(&mut self, t: &PairTerms<f64, D>) {
+        for k in 0..D {
+            self.acc[k] += t.dv_dt[k];
+        }
+        self.du_dt += t.du_dt;
+        self.v_signal = self.v_signal.max(t.v_signal);
+    }
+
+    /// Adds the terms of lanes 0..n, in lane order: the sums of adding the pairs one at a
+    /// time.
+    #[inline(always)]
+    pub fn add_lanes(&mut self, t: &PairTerms<Lanes, D>, n: usize) {
+        for l in 0..n {
+            for k in 0..D {
+                self.acc[k] += t.dv_dt[k].0[l];
+            }
+            self.du_dt += t.du_dt.0[l];
+            self.v_signal = self.v_signal.max(t.v_signal.0[l]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::eos::Eos;
+    use crate::hydro::Hydrodynamics;
+    use crate::hydro::gradh_sph::GradhSph;
+    use crate::hydro::pressure_entropy_sph::PressureEntropySph;
+    use crate::kernel::{Kernel, M4, WendlandC4};
+    use crate::math::Random;
+    use crate::particles::Particles;
+    use crate::viscosity::conductivity::{ConductivityForm, Params as CondParams};
+    use crate::viscosity::switch::Switch;
+    use crate::viscosity::{Params, ViscosityForm};
+
+    /// 14 particles with random states around particle 0, some approaching it and some not.
+    fn particles() -> Particles<3> {
+        let mut rng = Random::new(11);
+        let mut p = Particles::<3>::with_capacity(14);
+        for id in 0..14 {
+            let pos = Vector::from_fn(|_| rng.uniform_in(-0.15, 0.15));
+            let vel = Vector::from_fn(|_| rng.uniform_in(-1.0, 1.0));
+            let (m, u, h) = (
+                rng.uniform_in(0.5, 1.5),
+                rng.uniform_in(0.1, 3.0),
+                rng.uniform_in(0.08, 0.12),
+            );
+            p.push(id, m, pos, vel, u, h);
+            let i = id as usize;
+            p.rho[i] = rng.uniform_in(0.5, 2.0);
+            p.sph.omega[i] = rng.uniform_in(0.9, 1.1);
+            p.sph.hydro_aux[i] = rng.uniform_in(-0.1, 0.1);
+            p.pressure[i] = 0.4 * p.rho[i] * u;
+            p.sound_speed[i] = (1.4 * 0.4 * u).sqrt();
+            p.visc.alpha[i] = rng.uniform_in(0.1, 1.0);
+        }
+        p
+    }
+
+    /// The force sums on particle 0 from its 13 neighbours, one pair at a time and in lanes
+    /// (a full batch of `LANES`, then a partial one): the same bits.
+    fn lanes_match<S: Hydrodynamics<3, ForceAcc = ForceAcc<3>>, K: Kernel>(scheme: &S) {
+        let p = particles();
+        let pi = scheme.pack(&p, 0);
+        let packed: Vec<S::Packed> = (1..14).map(|j| scheme.pack(&p, j)).collect();
+        let dx: Vec<Vector<3>> = (1..14).map(|j| p.pos[0] - p.pos[j]).collect();
+        let mut one = ForceAcc::default();
+        for (pj, dx) in packed.iter().zip(&dx) {
+            scheme.force_pair::<K>(&mut one, &pi, pj, *dx, dx.norm());
+        }
+        let mut lanes = ForceAcc::default();
+        for first in (0..13).step_by(LANES) {
+            let n = (13 - first).min(LANES);
+            let at = |l: usize| first + if l < n { l } else { 0 };
+            let d: [Lanes; 3] = std::array::from_fn(|k| Lanes::from_fn(|l| dx[at(l)][k]));
+            let r = Lanes::from_fn(|l| dx[at(l)].norm());
+            let pj = std::array::from_fn(|l| &packed[at(l)]);
+            scheme.force_lanes::<K>(&mut lanes, &pi, pj, &d, r, n);
+        }
+        assert!(one.du_dt != 0.0 && one.v_signal > 0.0);
+        for k in 0..3 {
+            assert_eq!(one.acc[k].to_bits(), lanes.acc[k].to_bits(), "a[{k}]");
+        }
+        assert_eq!(one.du_dt.to_bits(), lanes.du_dt.to_bits(), "du/dt");
+        assert_eq!(one.v_signal.to_bits(), lanes.v_signal.to_bits(), "v_signal");
+    }
+
+    #[test]
+    fn lanes_give_the_sums_of_one_pair_at_a_time() {
+        for form in [ViscosityForm::Monaghan97, ViscosityForm::LattanzioMonaghan] {
+            for cond in [ConductivityForm::Price2008, ConductivityForm::Wadsley2008] {
+                let viscosity = Viscosity {
+                    form,
+                    beta: 2.0,
+                    switch: Switch::new(&Params::default()),
+                };
+                let conductivity = Conductivity::new(&CondParams {
+                    form: cond,
+                    alpha_u: 1.0,
+                });
+                let gradh = GradhSph::new(Eos::Adiabatic { gamma: 1.4 }, viscosity, 0.2)
+                    .with_conductivity(conductivity);
+                lanes_match::<_, M4>(&gradh);
+                lanes_match::<_, WendlandC4>(&gradh);
+                let entropy =
+                    PressureEntropySph::new(1.4, viscosity, 0.2).with_conductivity(conductivity);
+                lanes_match::<_, M4>(&entropy);
+                lanes_match::<_, WendlandC4>(&entropy);
+            }
+        }
+    }
 }

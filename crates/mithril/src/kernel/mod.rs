@@ -21,6 +21,8 @@ pub use wendland::{WendlandC2, WendlandC4, WendlandC6};
 
 use serde::{Deserialize, Serialize};
 
+use crate::math::Real;
+
 /// A smoothing kernel with compact support. Implementors are zero-sized types so that kernel
 /// calls in the pair loops are static and inlined.
 pub trait Kernel: Copy + Default + Send + Sync + 'static {
@@ -48,6 +50,14 @@ pub trait Kernel: Copy + Default + Send + Sync + 'static {
     fn dw_dr<const D: usize>(r: f64, h: f64) -> f64 {
         let hinv = 1.0 / h;
         Self::sigma(D) * hinv.powi(D as i32 + 1) * Self::df(r * hinv)
+    }
+
+    /// `dw_dr` of one pair (`f64`) or of lanes of pairs (`math::Lanes`), by the same
+    /// operations: lane l is bit for bit `dw_dr` of that lane's pair.
+    #[inline(always)]
+    fn dw_dr_lanes<const D: usize, T: Real>(r: T, h: T) -> T {
+        let hinv = T::splat(1.0) / h;
+        T::splat(Self::sigma(D)) * hinv.powi(D as i32 + 1) * (r * hinv).map(Self::df)
     }
 
     /// dW/dh = -sigma_D / h^(D+1) * (D f(q) + q f'(q)).

@@ -18,7 +18,7 @@ use crate::boundary::Boundary;
 use crate::error::{Error, Result};
 use crate::hydro::{DensitySums, Hydrodynamics};
 use crate::kernel::{Kernel, KernelKind};
-use crate::math::{Matrix, Vector};
+use crate::math::{LANES, Lanes, Matrix, Real, Vector};
 use crate::module::SampledFunction;
 use crate::parallel::COSTLY_ITEMS;
 use crate::particles::Particles;
@@ -620,6 +620,22 @@ pub trait PairPass<const D: usize>: Sync {
         dx: Vector<D>,
         r: f64,
     );
+    /// `pair` for the neighbours `pj[..n]` at once (`Hydrodynamics::force_lanes`).
+    #[inline(always)]
+    fn pair_lanes(
+        &self,
+        acc: &mut Self::Acc,
+        pi: &Self::Packed,
+        pj: [&Self::Packed; LANES],
+        dx: &[Lanes; D],
+        r: Lanes,
+        n: usize,
+    ) {
+        for (l, pj) in pj.iter().enumerate().take(n) {
+            let dx = Vector::from_fn(|k| dx[k].0[l]);
+            self.pair(acc, pi, pj, dx, r.0[l]);
+        }
+    }
 }
 
 /// The scheme's force loop with the kernel `K` as a pair pass.
@@ -639,6 +655,18 @@ impl<S: Hydrodynamics<D>, K: Kernel, const D: usize> PairPass<D> for ForcePass<'
     #[inline(always)]
     fn pair(&self, acc: &mut S::ForceAcc, pi: &S::Packed, pj: &S::Packed, dx: Vector<D>, r: f64) {
         self.0.force_pair::<K>(acc, pi, pj, dx, r)
+    }
+    #[inline(always)]
+    fn pair_lanes(
+        &self,
+        acc: &mut S::ForceAcc,
+        pi: &S::Packed,
+        pj: [&S::Packed; LANES],
+        dx: &[Lanes; D],
+        r: Lanes,
+        n: usize,
+    ) {
+        self.0.force_lanes::<K>(acc, pi, pj, dx, r, n)
     }
 }
 
@@ -828,26 +856,64 @@ fn pair_sum<P: PairPass<D>, const D: usize, const WRAP: bool, const REC: bool>(
         list.extend_from_slice(&[s as u32, 0]);
     }
     // The neighbours first, without a branch per candidate (`hits_within`), then the pair
-    // terms over them alone.
+    // terms over them alone, `LANES` at a time.
     let hits = hits_within(&cands.r2, ri2, Some(&cands.support), &mut cands.hits);
+    let mut batch = [0usize; LANES];
+    let mut n = 0;
     for &j in &cands.hits[..hits] {
         let j = j as usize;
-        let r2 = cands.r2[j];
         if REC {
             let k = cands.index[j];
             if k != NOT_REAL && k as usize != s {
                 list.push(k);
             }
         }
-        if r2 > 0.0 {
-            let dx = separation::<D, WRAP>(boundary, &xi, &cands.position(j));
-            pass.pair(&mut acc, &pi, &cands.data[j], dx, r2.sqrt());
+        if cands.r2[j] > 0.0 {
+            batch[n] = j;
+            n += 1;
+            if n == LANES {
+                pair_batch::<P, D, WRAP>(pass, &mut acc, &pi, &xi, &batch, n, cands, boundary);
+                n = 0;
+            }
         }
+    }
+    if n > 0 {
+        // The unused lanes repeat the first neighbour; `pair_lanes` ignores them.
+        for slot in n..LANES {
+            batch[slot] = batch[0];
+        }
+        pair_batch::<P, D, WRAP>(pass, &mut acc, &pi, &xi, &batch, n, cands, boundary);
     }
     if REC {
         list[head - 1] = (list.len() - head) as u32;
     }
     acc
+}
+
+/// The pass's pair terms on particle i (`pi` at `xi`) from the candidates `batch[..n]`, their
+/// separations and distances gathered into lanes.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn pair_batch<P: PairPass<D>, const D: usize, const WRAP: bool>(
+    pass: &P,
+    acc: &mut P::Acc,
+    pi: &P::Packed,
+    xi: &Vector<D>,
+    batch: &[usize; LANES],
+    n: usize,
+    cands: &Candidates<D, P::Packed>,
+    boundary: &Boundary<D>,
+) {
+    let dx: [Lanes; D] = if WRAP {
+        let d: [Vector<D>; LANES] =
+            std::array::from_fn(|l| boundary.separation(xi, &cands.position(batch[l])));
+        std::array::from_fn(|k| Lanes::from_fn(|l| d[l][k]))
+    } else {
+        std::array::from_fn(|k| Lanes::from_fn(|l| xi[k] - cands.x[k][batch[l]]))
+    };
+    let r = Lanes::from_fn(|l| cands.r2[batch[l]]).sqrt();
+    let pj = batch.map(|j| &cands.data[j]);
+    pass.pair_lanes(acc, pi, pj, &dx, r, n);
 }
 
 /// A pair pass that sums nothing, for `neighbour_lists`.

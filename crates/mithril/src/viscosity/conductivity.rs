@@ -23,6 +23,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::config::{Invalid, Section, check};
+use crate::math::Real;
 
 /// `[conductivity]`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -95,22 +96,13 @@ impl Conductivity {
     /// `form = "none"`. `f_bar` is the kernel-averaged dW/dr (<= 0), `w` = v_ij . r_hat_ij.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    pub fn du_dt(
-        &self,
-        u_i: f64,
-        u_j: f64,
-        p_i: f64,
-        p_j: f64,
-        w: f64,
-        rho_bar: f64,
-        f_bar: f64,
-    ) -> f64 {
+    pub fn du_dt<T: Real>(&self, u_i: T, u_j: T, p_i: T, p_j: T, w: T, rho_bar: T, f_bar: T) -> T {
         let v_sig = match self.form {
-            ConductivityForm::None => return 0.0,
+            ConductivityForm::None => return T::splat(0.0),
             ConductivityForm::Price2008 => ((p_i - p_j).abs() / rho_bar).sqrt(),
             ConductivityForm::Wadsley2008 => w.abs(),
         };
-        self.alpha_u * v_sig * (u_i - u_j) * f_bar / rho_bar
+        T::splat(self.alpha_u) * v_sig * (u_i - u_j) * f_bar / rho_bar
     }
 }
 

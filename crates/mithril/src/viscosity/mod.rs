@@ -15,6 +15,7 @@ pub use fields::ViscosityFields;
 use serde::{Deserialize, Serialize};
 
 use crate::config::{Invalid, Section, check};
+use crate::math::Real;
 
 pub use switch::{Switch, SwitchKind};
 
@@ -142,36 +143,27 @@ impl Viscosity {
     ///   mu = h_bar v_ij . r_ij / (r^2 + 0.01 h_bar^2) (Monaghan 1992 eq. 4.2; the lecture).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    pub fn pi_ij(
-        &self,
-        alpha: f64,
-        w: f64,
-        r: f64,
-        ci: f64,
-        cj: f64,
-        rho_bar: f64,
-        h_bar: f64,
-    ) -> f64 {
-        if w >= 0.0 {
-            return 0.0;
-        }
-        match self.form {
+    pub fn pi_ij<T: Real>(&self, alpha: T, w: T, r: T, ci: T, cj: T, rho_bar: T, h_bar: T) -> T {
+        let zero = T::splat(0.0);
+        let pi = match self.form {
             ViscosityForm::Monaghan97 => {
-                let v_sig = ci + cj - self.beta * w;
-                -0.5 * alpha * v_sig * w / rho_bar
+                let v_sig = ci + cj - T::splat(self.beta) * w;
+                T::splat(-0.5) * alpha * v_sig * w / rho_bar
             }
             ViscosityForm::LattanzioMonaghan => {
-                let mu = h_bar * w * r / (r * r + 0.01 * h_bar * h_bar);
-                (-alpha * 0.5 * (ci + cj) * mu + self.beta * mu * mu) / rho_bar
+                let mu = h_bar * w * r / (r * r + T::splat(0.01) * h_bar * h_bar);
+                (-alpha * 0.5 * (ci + cj) * mu + T::splat(self.beta) * mu * mu) / rho_bar
             }
-            ViscosityForm::None => 0.0,
-        }
+            ViscosityForm::None => return zero,
+        };
+        // Evaluated for every pair and then selected, so that lanes of pairs need no branch.
+        w.select_below(0.0, pi, zero)
     }
 
     /// Signal velocity of a pair for the timestep: c_i + c_j - beta min(w, 0).
     #[inline(always)]
-    pub fn signal_velocity(&self, w: f64, ci: f64, cj: f64) -> f64 {
-        ci + cj - self.beta * w.min(0.0)
+    pub fn signal_velocity<T: Real>(&self, w: T, ci: T, cj: T) -> T {
+        ci + cj - T::splat(self.beta) * w.min(T::splat(0.0))
     }
 }
 

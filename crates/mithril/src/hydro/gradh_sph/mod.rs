@@ -9,10 +9,11 @@
 //! Every pair term is antisymmetric in (i, j), so momentum and total energy are conserved.
 
 use crate::eos::Eos;
-use crate::hydro::sph_common::{ForceAcc, PairSide, add_dissipation_and_accumulate};
+use crate::hydro::sph_common::{ForceAcc, PairSide, PairTerms, pair_terms};
 use crate::hydro::{DensitySums, Hydrodynamics};
 use crate::kernel::{Kernel, KernelKind};
-use crate::math::Vector;
+use crate::math::lanes::{dot, sub};
+use crate::math::{LANES, Lanes, Real, Vector};
 use crate::particles::Particles;
 use crate::viscosity::Viscosity;
 use crate::viscosity::conductivity::Conductivity;
@@ -52,14 +53,64 @@ impl GradhSph {
     }
 }
 
-/// A particle as the pair loop sees it.
+/// A particle as the pair loop sees it (`f64`), or lanes of particles (`Lanes`).
 #[derive(Clone, Copy, Debug)]
-pub struct Packed<const D: usize> {
-    pub vel: Vector<D>,
+pub struct Packed<const D: usize, T = f64> {
+    pub vel: [T; D],
     /// P / (Omega rho^2).
-    pub pfac: f64,
+    pub pfac: T,
     /// What the dissipative terms read (`hydro::sph_common`).
-    pub side: PairSide,
+    pub side: PairSide<T>,
+}
+
+impl<const D: usize> Packed<D> {
+    /// Lane l holds `p[l]`.
+    #[inline(always)]
+    fn lanes(p: [&Self; LANES]) -> Packed<D, Lanes> {
+        Packed {
+            vel: std::array::from_fn(|k| Lanes::from_fn(|l| p[l].vel[k])),
+            pfac: Lanes::from_fn(|l| p[l].pfac),
+            side: PairSide::lanes(p.map(|p| &p.side)),
+        }
+    }
+
+    /// This particle in every lane.
+    #[inline(always)]
+    fn splat(&self) -> Packed<D, Lanes> {
+        Self::lanes([self; LANES])
+    }
+}
+
+impl GradhSph {
+    /// The pair's terms (module docs), for one pair or lanes of pairs alike.
+    #[inline(always)]
+    fn pair_terms<K: Kernel, T: Real, const D: usize>(
+        &self,
+        pi: &Packed<D, T>,
+        pj: &Packed<D, T>,
+        dx: &[T; D],
+        r: T,
+    ) -> PairTerms<T, D> {
+        let gi = K::dw_dr_lanes::<D, T>(r, pi.side.h);
+        let gj = K::dw_dr_lanes::<D, T>(r, pj.side.h);
+        let rinv = T::splat(1.0) / r;
+        let w = dot(&sub(&pi.vel, &pj.vel), dx) * rinv;
+        // The grad-h pressure terms, with the Omega factors in pfac.
+        let f = pi.pfac * gi + pj.pfac * gj;
+        let du = pi.pfac * w * gi;
+        pair_terms(
+            &self.viscosity,
+            &self.conductivity,
+            &pi.side,
+            &pj.side,
+            dx,
+            r,
+            w,
+            T::splat(0.5) * (gi + gj),
+            f,
+            du,
+        )
+    }
 }
 
 impl<const D: usize> Hydrodynamics<D> for GradhSph {
@@ -88,7 +139,7 @@ impl<const D: usize> Hydrodynamics<D> for GradhSph {
     fn pack(&self, p: &Particles<D>, j: usize) -> Packed<D> {
         let rho = p.rho[j];
         Packed {
-            vel: p.vel[j],
+            vel: p.vel[j].0,
             pfac: p.pressure[j] / (p.sph.omega[j] * rho * rho),
             side: PairSide {
                 mass: p.mass[j],
@@ -116,26 +167,21 @@ impl<const D: usize> Hydrodynamics<D> for GradhSph {
         dx: Vector<D>,
         r: f64,
     ) {
-        let gi = K::dw_dr::<D>(r, pi.side.h);
-        let gj = K::dw_dr::<D>(r, pj.side.h);
-        let rinv = 1.0 / r;
-        let w = (pi.vel - pj.vel).dot(&dx) * rinv;
-        // The grad-h pressure terms, with the Omega factors in pfac.
-        let f = pi.pfac * gi + pj.pfac * gj;
-        let du = pi.pfac * w * gi;
-        add_dissipation_and_accumulate(
-            &self.viscosity,
-            &self.conductivity,
-            acc,
-            &pi.side,
-            &pj.side,
-            dx,
-            r,
-            w,
-            0.5 * (gi + gj),
-            f,
-            du,
-        );
+        acc.add(&self.pair_terms::<K, f64, D>(pi, pj, &dx.0, r));
+    }
+
+    #[inline(always)]
+    fn force_lanes<K: Kernel>(
+        &self,
+        acc: &mut ForceAcc<D>,
+        pi: &Packed<D>,
+        pj: [&Packed<D>; LANES],
+        dx: &[Lanes; D],
+        r: Lanes,
+        n: usize,
+    ) {
+        let terms = self.pair_terms::<K, Lanes, D>(&pi.splat(), &Packed::lanes(pj), dx, r);
+        acc.add_lanes(&terms, n);
     }
 
     fn predicted(&self, p: &mut Particles<D>, i: usize) {

@@ -21,10 +21,11 @@
 //! viscosity, its switches and the artificial conductivity are those of `gradh_sph`.
 
 use crate::eos::Eos;
-use crate::hydro::sph_common::{ForceAcc, PairSide, add_dissipation_and_accumulate};
+use crate::hydro::sph_common::{ForceAcc, PairSide, PairTerms, pair_terms};
 use crate::hydro::{DensitySums, Hydrodynamics, SmoothingFrom};
 use crate::kernel::{Kernel, KernelKind};
-use crate::math::Vector;
+use crate::math::lanes::{dot, sub};
+use crate::math::{LANES, Lanes, Real, Vector};
 use crate::particles::Particles;
 use crate::viscosity::Viscosity;
 use crate::viscosity::conductivity::Conductivity;
@@ -79,18 +80,65 @@ impl PressureEntropySph {
     }
 }
 
-/// A particle as the pair loop sees it.
+/// A particle as the pair loop sees it (`f64`), or lanes of particles (`Lanes`).
 #[derive(Clone, Copy, Debug)]
-pub struct Packed<const D: usize> {
-    pub vel: Vector<D>,
+pub struct Packed<const D: usize, T = f64> {
+    pub vel: [T; D],
     /// The pair coefficient of this particle is c_i(u_j) = a u_j - b = (gamma-1)^2 u_i u_j
     /// f_ij / P_i (Hopkins 2013 eqs. 8-9, pressure-energy weights), with pfac = (gamma-1)^2
     /// u / P and the grad-h factor of `finish_density`: a = pfac, b = pfac q for h from the
     /// density (f_ij = 1 - q_i / u_j); a = pfac / Omega_y, b = 0 for h from the pressure.
-    pub a: f64,
-    pub b: f64,
+    pub a: T,
+    pub b: T,
     /// What the dissipative terms read (`hydro::sph_common`); `side.u` is u_j above.
-    pub side: PairSide,
+    pub side: PairSide<T>,
+}
+
+impl<const D: usize> Packed<D> {
+    /// Lane l holds `p[l]`.
+    #[inline(always)]
+    fn lanes(p: [&Self; LANES]) -> Packed<D, Lanes> {
+        Packed {
+            vel: std::array::from_fn(|k| Lanes::from_fn(|l| p[l].vel[k])),
+            a: Lanes::from_fn(|l| p[l].a),
+            b: Lanes::from_fn(|l| p[l].b),
+            side: PairSide::lanes(p.map(|p| &p.side)),
+        }
+    }
+}
+
+impl PressureEntropySph {
+    /// The pair's terms (module docs), for one pair or lanes of pairs alike.
+    #[inline(always)]
+    fn pair_terms<K: Kernel, T: Real, const D: usize>(
+        &self,
+        pi: &Packed<D, T>,
+        pj: &Packed<D, T>,
+        dx: &[T; D],
+        r: T,
+    ) -> PairTerms<T, D> {
+        let gi = K::dw_dr_lanes::<D, T>(r, pi.side.h);
+        let gj = K::dw_dr_lanes::<D, T>(r, pj.side.h);
+        let rinv = T::splat(1.0) / r;
+        let w = dot(&sub(&pi.vel, &pj.vel), dx) * rinv;
+        // (gamma-1)^2 u_i u_j f_ij / P_i (Hopkins 2013 eqs. 8-9): see `Packed::a`.
+        let ci = pi.a * pj.side.u - pi.b;
+        let cj = pj.a * pi.side.u - pj.b;
+        let f = ci * gi + cj * gj;
+        let du = ci * w * gi;
+        pair_terms(
+            &self.viscosity,
+            &self.conductivity,
+            &pi.side,
+            &pj.side,
+            dx,
+            r,
+            w,
+            T::splat(0.5) * (gi + gj),
+            f,
+            du,
+        )
+    }
 }
 
 impl<const D: usize> Hydrodynamics<D> for PressureEntropySph {
@@ -144,7 +192,7 @@ impl<const D: usize> Hydrodynamics<D> for PressureEntropySph {
             SmoothingFrom::Pressure => (pfac * aux, 0.0),
         };
         Packed {
-            vel: p.vel[j],
+            vel: p.vel[j].0,
             a,
             b,
             side: PairSide {
@@ -173,28 +221,22 @@ impl<const D: usize> Hydrodynamics<D> for PressureEntropySph {
         dx: Vector<D>,
         r: f64,
     ) {
-        let gi = K::dw_dr::<D>(r, pi.side.h);
-        let gj = K::dw_dr::<D>(r, pj.side.h);
-        let rinv = 1.0 / r;
-        let w = (pi.vel - pj.vel).dot(&dx) * rinv;
-        // (gamma-1)^2 u_i u_j f_ij / P_i (Hopkins 2013 eqs. 8-9): see `Packed::a`.
-        let ci = pi.a * pj.side.u - pi.b;
-        let cj = pj.a * pi.side.u - pj.b;
-        let f = ci * gi + cj * gj;
-        let du = ci * w * gi;
-        add_dissipation_and_accumulate(
-            &self.viscosity,
-            &self.conductivity,
-            acc,
-            &pi.side,
-            &pj.side,
-            dx,
-            r,
-            w,
-            0.5 * (gi + gj),
-            f,
-            du,
-        );
+        acc.add(&self.pair_terms::<K, f64, D>(pi, pj, &dx.0, r));
+    }
+
+    #[inline(always)]
+    fn force_lanes<K: Kernel>(
+        &self,
+        acc: &mut ForceAcc<D>,
+        pi: &Packed<D>,
+        pj: [&Packed<D>; LANES],
+        dx: &[Lanes; D],
+        r: Lanes,
+        n: usize,
+    ) {
+        let pi = Packed::lanes([pi; LANES]);
+        let terms = self.pair_terms::<K, Lanes, D>(&pi, &Packed::lanes(pj), dx, r);
+        acc.add_lanes(&terms, n);
     }
 
     /// A predicted (inactive, block-timestep) neighbour: its sound speed follows the predicted
