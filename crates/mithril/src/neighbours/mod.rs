@@ -68,6 +68,8 @@ struct Candidates<const D: usize, P> {
     r2: Vec<f64>,
     /// Scratch: the candidates that are neighbours of the particle being summed.
     hits: Vec<u32>,
+    /// Scratch: the slots one tree walk of the gather found.
+    near: Vec<u32>,
 }
 
 /// The `Candidates::index` of a mirror image.
@@ -158,6 +160,7 @@ impl<const D: usize, P: Copy> Candidates<D, P> {
             index: Vec::new(),
             r2: Vec::new(),
             hits: Vec::new(),
+            near: Vec::new(),
         }
     }
 
@@ -170,12 +173,26 @@ impl<const D: usize, P: Copy> Candidates<D, P> {
         self.index.clear();
     }
 
-    fn push(&mut self, pos: &Vector<D>, support: f64, data: P) {
-        for k in 0..D {
-            self.x[k].push(pos[k]);
+    /// Appends the candidates `slots`, `row(j)` giving each one's position, support and
+    /// data: the columns are grown once and written in place (a push per column and candidate
+    /// would re-check every column's capacity).
+    #[inline(always)]
+    fn append(&mut self, slots: &[u32], mut row: impl FnMut(usize) -> (Vector<D>, f64, P)) {
+        let base = self.len();
+        let n = base + slots.len();
+        for x in &mut self.x {
+            x.resize(n, 0.0);
         }
-        self.support.push(support);
-        self.data.push(data);
+        self.support.resize(n, 0.0);
+        let (x, support) = (&mut self.x, &mut self.support);
+        self.data.extend(slots.iter().enumerate().map(|(t, &j)| {
+            let (pos, s, data) = row(j as usize);
+            for k in 0..D {
+                x[k][base + t] = pos[k];
+            }
+            support[base + t] = s;
+            data
+        }));
     }
 
     fn len(&self) -> usize {
@@ -375,12 +392,14 @@ fn gather_density<const D: usize>(
 ) {
     cands.clear();
     let centre = (lo + hi) * 0.5;
+    let mut near = std::mem::take(&mut cands.near);
     for_each_image(
         boundary,
         &lo,
         &hi,
         radius,
         |refl: &Reflection<D>, ilo, ihi| {
+            near.clear();
             tree.for_each_near_box(
                 &ilo,
                 &ihi,
@@ -389,27 +408,28 @@ fn gather_density<const D: usize>(
                 &parts.pos,
                 support,
                 boundary,
-                |j| {
-                    let xj =
-                        unwrap_near(&refl.position(&parts.pos[j], boundary), &centre, boundary);
-                    let d = parts.div_v[j];
-                    let data = DensityData {
-                        vel: refl.velocity(&parts.vel[j]),
-                        mass: parts.mass[j],
-                        div_sign: if d > 0.0 {
-                            1.0
-                        } else if d < 0.0 {
-                            -1.0
-                        } else {
-                            0.0
-                        },
-                        weight: weights.map_or(0.0, |w| w[j]),
-                    };
-                    cands.push(&xj, support[j], data);
-                },
+                |j| near.push(j as u32),
             );
+            cands.append(&near, |j| {
+                let xj = unwrap_near(&refl.position(&parts.pos[j], boundary), &centre, boundary);
+                let d = parts.div_v[j];
+                let data = DensityData {
+                    vel: refl.velocity(&parts.vel[j]),
+                    mass: parts.mass[j],
+                    div_sign: if d > 0.0 {
+                        1.0
+                    } else if d < 0.0 {
+                        -1.0
+                    } else {
+                        0.0
+                    },
+                    weight: weights.map_or(0.0, |w| w[j]),
+                };
+                (xj, support[j], data)
+            });
         },
     );
+    cands.near = near;
 }
 
 /// How often a leaf's gather radius grows by 1.5 before its particle counts as isolated.
@@ -780,7 +800,9 @@ pub fn pair_loop<K: Kernel, P: PairPass<D>, const D: usize>(
             let reach = radius.max(tree.nodes[0].r_max);
             let (lo, hi) = active_box(node, &parts.pos, active);
             let centre = (lo + hi) * 0.5;
+            let mut near = std::mem::take(&mut cands.near);
             for_each_image(boundary, &lo, &hi, reach, |refl, ilo, ihi| {
+                near.clear();
                 tree.for_each_near_box(
                     &ilo,
                     &ihi,
@@ -789,19 +811,23 @@ pub fn pair_loop<K: Kernel, P: PairPass<D>, const D: usize>(
                     &parts.pos,
                     &support,
                     boundary,
-                    |j| {
-                        let mut packed = pass.pack(parts, j);
-                        refl.apply_to(|axis| pass.reflect(&mut packed, axis));
-                        let xj =
-                            unwrap_near(&refl.position(&parts.pos[j], boundary), &centre, boundary);
-                        cands.push(&xj, support[j], packed);
-                        if record.is_some() {
-                            let real = refl.side == [0; D];
-                            cands.index.push(if real { j as u32 } else { NOT_REAL });
-                        }
-                    },
+                    |j| near.push(j as u32),
                 );
+                cands.append(&near, |j| {
+                    let mut packed = pass.pack(parts, j);
+                    refl.apply_to(|axis| pass.reflect(&mut packed, axis));
+                    let xj =
+                        unwrap_near(&refl.position(&parts.pos[j], boundary), &centre, boundary);
+                    (xj, support[j], packed)
+                });
+                if record.is_some() {
+                    let real = refl.side == [0; D];
+                    cands
+                        .index
+                        .extend(near.iter().map(|&j| if real { j } else { NOT_REAL }));
+                }
             });
+            cands.near = near;
             // Whether the nearest images are exact is decided by the supports actually gathered
             // (a leaf far from the few particles with the largest h needs no wrapping), not by
             // `reach`, the bound over the whole tree that the mirror images need before the
