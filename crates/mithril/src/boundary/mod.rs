@@ -143,6 +143,11 @@ impl<const D: usize> Boundary<D> {
         self.kind[k] == BoundaryKind::Periodic
     }
 
+    /// The periodic lengths (`Periods`).
+    pub fn periods(&self) -> Periods<D> {
+        Periods::of(self)
+    }
+
     pub fn any_periodic(&self) -> bool {
         self.kind.contains(&BoundaryKind::Periodic)
     }
@@ -222,6 +227,63 @@ impl<const D: usize> Boundary<D> {
     }
 }
 
+/// The box length of each periodic axis, infinite on the others, read once per walk or gather
+/// so that the distance tests and image shifts of its particles need no test of the boundary
+/// kinds.
+#[derive(Clone, Copy, Debug)]
+pub struct Periods<const D: usize>([f64; D]);
+
+impl<const D: usize> Periods<D> {
+    pub fn of(b: &Boundary<D>) -> Self {
+        Self(std::array::from_fn(|k| {
+            if b.is_periodic(k) {
+                b.hi[k] - b.lo[k]
+            } else {
+                f64::INFINITY
+            }
+        }))
+    }
+
+    /// Squared distance between two boxes: the gap on each axis, or on a periodic axis the
+    /// smallest gap of the box's three nearest images (an infinite period leaves the direct
+    /// gap). Positions are finite, so plain comparisons stand in for `f64::max`/`min`.
+    #[inline(always)]
+    pub fn box_box_distance2(
+        &self,
+        alo: &Vector<D>,
+        ahi: &Vector<D>,
+        blo: &Vector<D>,
+        bhi: &Vector<D>,
+    ) -> f64 {
+        let max = |a: f64, b: f64| if a > b { a } else { b };
+        let min = |a: f64, b: f64| if a < b { a } else { b };
+        let mut d2 = 0.0;
+        for k in 0..D {
+            let l = self.0[k];
+            let g = max(max(blo[k] - ahi[k], alo[k] - bhi[k]), 0.0);
+            let g1 = max(alo[k] - bhi[k] + l, 0.0);
+            let g2 = max(blo[k] - ahi[k] + l, 0.0);
+            let g = min(min(g, g1), g2);
+            d2 += g * g;
+        }
+        d2
+    }
+
+    /// `centre - separation(centre, x)`, the image of x nearest `centre` on the periodic axes
+    /// (`Boundary::separation`, by the same operations; on the other axes the period is
+    /// infinite and no shift is selected), without a branch.
+    #[inline(always)]
+    pub fn nearest_image(&self, x: &Vector<D>, centre: &Vector<D>) -> Vector<D> {
+        Vector::from_fn(|k| {
+            let l = self.0[k];
+            let d = centre[k] - x[k];
+            let down = if d > 0.5 * l { l } else { 0.0 };
+            let up = if d < -0.5 * l { l } else { 0.0 };
+            centre[k] - ((d - down) + up)
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -250,5 +312,52 @@ mod tests {
         b.apply(&mut p, &mut v);
         assert!((p[0] - 0.25).abs() < 1e-15 && (p[1] - 0.1).abs() < 1e-15);
         assert_eq!(v, Vector([1.0, 3.0]));
+    }
+
+    /// `Periods` gives the distances and images of `Boundary` bit for bit, on periodic and
+    /// open axes, for points inside and far outside the box.
+    #[test]
+    fn periods_match_the_boundary() {
+        use crate::math::Random;
+        let b = Boundary::<3> {
+            lo: Vector([0.0, -1.0, 0.0]),
+            hi: Vector([1.0, 2.0, 0.5]),
+            kind: [
+                BoundaryKind::Periodic,
+                BoundaryKind::Open,
+                BoundaryKind::Periodic,
+            ],
+        };
+        let p = b.periods();
+        let (mut rng, mut rng2) = (Random::new(5), Random::new(6));
+        let mut point = || Vector::from_fn(|_| rng.uniform_in(-1.5, 2.5));
+        for _ in 0..1000 {
+            let (x, c) = (point(), point());
+            let want = c - b.separation(&c, &x);
+            let got = p.nearest_image(&x, &c);
+            for k in 0..3 {
+                assert_eq!(got[k].to_bits(), want[k].to_bits(), "{x:?} near {c:?}");
+            }
+            // Box distances against the smallest gap over the images, for points in the box.
+            let mut inside = || Vector::from_fn(|k| rng2.uniform_in(b.lo[k], b.hi[k]));
+            let (u, v, y) = (inside(), inside(), inside());
+            let (lo, hi) = (u.min(&v), u.max(&v));
+            let mut want = 0.0;
+            for k in 0..3 {
+                let l = b.hi[k] - b.lo[k];
+                let shifts: &[f64] = if b.is_periodic(k) {
+                    &[-l, 0.0, l]
+                } else {
+                    &[0.0]
+                };
+                let gap = shifts
+                    .iter()
+                    .map(|s| (lo[k] - (y[k] + s)).max(y[k] + s - hi[k]).max(0.0))
+                    .fold(f64::INFINITY, f64::min);
+                want += gap * gap;
+            }
+            let got = p.box_box_distance2(&y, &y, &lo, &hi);
+            assert!((got - want).abs() <= 1e-15, "{got} vs {want}");
+        }
     }
 }

@@ -14,7 +14,7 @@ use std::marker::PhantomData;
 
 use rayon::prelude::*;
 
-use crate::boundary::Boundary;
+use crate::boundary::{Boundary, Periods};
 use crate::error::{Error, Result};
 use crate::hydro::{DensitySums, Hydrodynamics};
 use crate::kernel::{Kernel, KernelKind};
@@ -392,6 +392,7 @@ fn gather_density<const D: usize>(
 ) {
     cands.clear();
     let centre = (lo + hi) * 0.5;
+    let periods = boundary.any_periodic().then(|| boundary.periods());
     let mut near = std::mem::take(&mut cands.near);
     for_each_image(
         boundary,
@@ -411,7 +412,11 @@ fn gather_density<const D: usize>(
                 |j| near.push(j as u32),
             );
             cands.append(&near, |j| {
-                let xj = unwrap_near(&refl.position(&parts.pos[j], boundary), &centre, boundary);
+                let xj = unwrap_near(
+                    &refl.position(&parts.pos[j], boundary),
+                    &centre,
+                    periods.as_ref(),
+                );
                 let d = parts.div_v[j];
                 let data = DensityData {
                     vel: refl.velocity(&parts.vel[j]),
@@ -800,6 +805,7 @@ pub fn pair_loop<K: Kernel, P: PairPass<D>, const D: usize>(
             let reach = radius.max(tree.nodes[0].r_max);
             let (lo, hi) = active_box(node, &parts.pos, active);
             let centre = (lo + hi) * 0.5;
+            let periods = boundary.any_periodic().then(|| boundary.periods());
             let mut near = std::mem::take(&mut cands.near);
             for_each_image(boundary, &lo, &hi, reach, |refl, ilo, ihi| {
                 near.clear();
@@ -816,8 +822,11 @@ pub fn pair_loop<K: Kernel, P: PairPass<D>, const D: usize>(
                 cands.append(&near, |j| {
                     let mut packed = pass.pack(parts, j);
                     refl.apply_to(|axis| pass.reflect(&mut packed, axis));
-                    let xj =
-                        unwrap_near(&refl.position(&parts.pos[j], boundary), &centre, boundary);
+                    let xj = unwrap_near(
+                        &refl.position(&parts.pos[j], boundary),
+                        &centre,
+                        periods.as_ref(),
+                    );
                     (xj, support[j], packed)
                 });
                 if record.is_some() {
@@ -1000,13 +1009,16 @@ fn active_box<const D: usize>(
     (lo, hi)
 }
 
-/// The image of `x` nearest to `centre` on periodic axes (x itself elsewhere).
+/// The image of `x` nearest to `centre` on periodic axes (x itself in a box without any).
 #[inline(always)]
-fn unwrap_near<const D: usize>(x: &Vector<D>, centre: &Vector<D>, b: &Boundary<D>) -> Vector<D> {
-    if b.any_periodic() {
-        *centre - b.separation(centre, x)
-    } else {
-        *x
+fn unwrap_near<const D: usize>(
+    x: &Vector<D>,
+    centre: &Vector<D>,
+    p: Option<&Periods<D>>,
+) -> Vector<D> {
+    match p {
+        Some(p) => p.nearest_image(x, centre),
+        None => *x,
     }
 }
 

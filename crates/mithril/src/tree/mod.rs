@@ -187,7 +187,7 @@ impl<const D: usize> Tree<D> {
         if self.nodes.is_empty() {
             return;
         }
-        let periods = Periods::of(boundary);
+        let periods = boundary.periods();
         let mut n = 0u32;
         while n != NONE {
             let node = &self.nodes[n as usize];
@@ -242,49 +242,7 @@ pub fn box_box_distance2<const D: usize>(
     bhi: &Vector<D>,
     boundary: &Boundary<D>,
 ) -> f64 {
-    Periods::of(boundary).box_box_distance2(alo, ahi, blo, bhi)
-}
-
-/// The box length of each periodic axis, infinite on the others, read once per walk so that
-/// the distance tests of its nodes and particles need no test of the boundary kinds.
-#[derive(Clone, Copy, Debug)]
-struct Periods<const D: usize>([f64; D]);
-
-impl<const D: usize> Periods<D> {
-    fn of(b: &Boundary<D>) -> Self {
-        Self(std::array::from_fn(|k| {
-            if b.is_periodic(k) {
-                b.hi[k] - b.lo[k]
-            } else {
-                f64::INFINITY
-            }
-        }))
-    }
-
-    /// Squared distance between two boxes: the gap on each axis, or on a periodic axis the
-    /// smallest gap of the box's three nearest images (an infinite period leaves the direct
-    /// gap). Positions are finite, so plain comparisons stand in for `f64::max`/`min`.
-    #[inline(always)]
-    fn box_box_distance2(
-        &self,
-        alo: &Vector<D>,
-        ahi: &Vector<D>,
-        blo: &Vector<D>,
-        bhi: &Vector<D>,
-    ) -> f64 {
-        let max = |a: f64, b: f64| if a > b { a } else { b };
-        let min = |a: f64, b: f64| if a < b { a } else { b };
-        let mut d2 = 0.0;
-        for k in 0..D {
-            let l = self.0[k];
-            let g = max(max(blo[k] - ahi[k], alo[k] - bhi[k]), 0.0);
-            let g1 = max(alo[k] - bhi[k] + l, 0.0);
-            let g2 = max(blo[k] - ahi[k] + l, 0.0);
-            let g = min(min(g, g1), g2);
-            d2 += g * g;
-        }
-        d2
-    }
+    boundary.periods().box_box_distance2(alo, ahi, blo, bhi)
 }
 
 /// Squared distance from a point to a box, with minimum image on periodic axes.
