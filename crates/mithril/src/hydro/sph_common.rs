@@ -2,6 +2,8 @@
 //! dissipative pair terms (artificial viscosity and conductivity) with the pair's contribution
 //! to a_i, du_i/dt and the signal velocity. Each scheme supplies only its own pressure term.
 
+use crate::kernel::Kernel;
+use crate::math::lanes::{dot, sub};
 use crate::math::{LANES, Lanes, Real, Vector};
 use crate::viscosity::Viscosity;
 use crate::viscosity::conductivity::Conductivity;
@@ -95,6 +97,39 @@ pub fn pair_terms<T: Real, const D: usize>(
     }
 }
 
+/// The pair terms of an SPH scheme whose own part is `pressure(g_i, g_j, w) -> (f, du)`
+/// (`pair_terms`), with g_i = dW/dr(r, h_i), g_j = dW/dr(r, h_j) and w = v_ij . r_ij / r: the
+/// kernel gradients, w and the dissipative terms that both SPH schemes share.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn sph_pair_terms<K: Kernel, T: Real, const D: usize>(
+    viscosity: &Viscosity,
+    conductivity: &Conductivity,
+    (vel_i, i): (&[T; D], &PairSide<T>),
+    (vel_j, j): (&[T; D], &PairSide<T>),
+    dx: &[T; D],
+    r: T,
+    pressure: impl FnOnce(T, T, T) -> (T, T),
+) -> PairTerms<T, D> {
+    let gi = K::dw_dr_lanes::<D, T>(r, i.h);
+    let gj = K::dw_dr_lanes::<D, T>(r, j.h);
+    let rinv = T::splat(1.0) / r;
+    let w = dot(&sub(vel_i, vel_j), dx) * rinv;
+    let (f, du) = pressure(gi, gj, w);
+    pair_terms(
+        viscosity,
+        conductivity,
+        i,
+        j,
+        dx,
+        r,
+        w,
+        T::splat(0.5) * (gi + gj),
+        f,
+        du,
+    )
+}
+
 impl<const D: usize> ForceAcc<D> {
     /// Adds one pair's terms.
     #[inline(always)]
@@ -127,7 +162,7 @@ mod tests {
     use crate::hydro::Hydrodynamics;
     use crate::hydro::gradh_sph::GradhSph;
     use crate::hydro::pressure_entropy_sph::PressureEntropySph;
-    use crate::kernel::{Kernel, M4, WendlandC4};
+    use crate::kernel::{M4, WendlandC4};
     use crate::math::Random;
     use crate::particles::Particles;
     use crate::viscosity::conductivity::{ConductivityForm, Params as CondParams};

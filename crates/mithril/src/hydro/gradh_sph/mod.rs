@@ -9,10 +9,9 @@
 //! Every pair term is antisymmetric in (i, j), so momentum and total energy are conserved.
 
 use crate::eos::Eos;
-use crate::hydro::sph_common::{ForceAcc, PairSide, PairTerms, pair_terms};
+use crate::hydro::sph_common::{ForceAcc, PairSide, PairTerms, sph_pair_terms};
 use crate::hydro::{DensitySums, Hydrodynamics};
 use crate::kernel::{Kernel, KernelKind};
-use crate::math::lanes::{dot, sub};
 use crate::math::{LANES, Lanes, Real, Vector};
 use crate::particles::Particles;
 use crate::viscosity::Viscosity;
@@ -91,24 +90,15 @@ impl GradhSph {
         dx: &[T; D],
         r: T,
     ) -> PairTerms<T, D> {
-        let gi = K::dw_dr_lanes::<D, T>(r, pi.side.h);
-        let gj = K::dw_dr_lanes::<D, T>(r, pj.side.h);
-        let rinv = T::splat(1.0) / r;
-        let w = dot(&sub(&pi.vel, &pj.vel), dx) * rinv;
-        // The grad-h pressure terms, with the Omega factors in pfac.
-        let f = pi.pfac * gi + pj.pfac * gj;
-        let du = pi.pfac * w * gi;
-        pair_terms(
+        sph_pair_terms::<K, T, D>(
             &self.viscosity,
             &self.conductivity,
-            &pi.side,
-            &pj.side,
+            (&pi.vel, &pi.side),
+            (&pj.vel, &pj.side),
             dx,
             r,
-            w,
-            T::splat(0.5) * (gi + gj),
-            f,
-            du,
+            // The grad-h pressure terms, with the Omega factors in pfac.
+            |gi, gj, w| (pi.pfac * gi + pj.pfac * gj, pi.pfac * w * gi),
         )
     }
 }

@@ -21,10 +21,9 @@
 //! viscosity, its switches and the artificial conductivity are those of `gradh_sph`.
 
 use crate::eos::Eos;
-use crate::hydro::sph_common::{ForceAcc, PairSide, PairTerms, pair_terms};
+use crate::hydro::sph_common::{ForceAcc, PairSide, PairTerms, sph_pair_terms};
 use crate::hydro::{DensitySums, Hydrodynamics, SmoothingFrom};
 use crate::kernel::{Kernel, KernelKind};
-use crate::math::lanes::{dot, sub};
 use crate::math::{LANES, Lanes, Real, Vector};
 use crate::particles::Particles;
 use crate::viscosity::Viscosity;
@@ -117,26 +116,19 @@ impl PressureEntropySph {
         dx: &[T; D],
         r: T,
     ) -> PairTerms<T, D> {
-        let gi = K::dw_dr_lanes::<D, T>(r, pi.side.h);
-        let gj = K::dw_dr_lanes::<D, T>(r, pj.side.h);
-        let rinv = T::splat(1.0) / r;
-        let w = dot(&sub(&pi.vel, &pj.vel), dx) * rinv;
-        // (gamma-1)^2 u_i u_j f_ij / P_i (Hopkins 2013 eqs. 8-9): see `Packed::a`.
-        let ci = pi.a * pj.side.u - pi.b;
-        let cj = pj.a * pi.side.u - pj.b;
-        let f = ci * gi + cj * gj;
-        let du = ci * w * gi;
-        pair_terms(
+        sph_pair_terms::<K, T, D>(
             &self.viscosity,
             &self.conductivity,
-            &pi.side,
-            &pj.side,
+            (&pi.vel, &pi.side),
+            (&pj.vel, &pj.side),
             dx,
             r,
-            w,
-            T::splat(0.5) * (gi + gj),
-            f,
-            du,
+            |gi, gj, w| {
+                // (gamma-1)^2 u_i u_j f_ij / P_i (Hopkins 2013 eqs. 8-9): see `Packed::a`.
+                let ci = pi.a * pj.side.u - pi.b;
+                let cj = pj.a * pi.side.u - pj.b;
+                (ci * gi + cj * gj, ci * w * gi)
+            },
         )
     }
 }
