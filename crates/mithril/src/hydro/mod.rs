@@ -257,13 +257,23 @@ pub struct DensitySums<const D: usize> {
 /// then `pack` for every particle and candidate neighbour, `force_pair` for every interacting
 /// pair (i, j) with j in i's gather-scatter neighbourhood, and `finish_force` per particle.
 /// The scheme never sees the tree, and the engine never sees pressure or viscosity.
+/// A pair pass's per-particle sums (starting from `Default`): two partial sums of one particle,
+/// over disjoint sets of its neighbours, `merge` into the sum over both sets.
+pub trait Accumulator: Copy + Send + Sync + Default {
+    fn merge(&mut self, other: &Self);
+}
+
+impl Accumulator for () {
+    fn merge(&mut self, _: &()) {}
+}
+
 pub trait Hydrodynamics<const D: usize>: Sync + Send {
     /// A neighbour's data as the pair loop needs it, packed contiguously.
     type Packed: Copy + Send + Sync;
     /// Per-particle accumulator of the force loop.
-    type ForceAcc: Copy + Send + Sync + Default;
+    type ForceAcc: Accumulator;
     /// Per-particle accumulator of the gradient pass (`()` for schemes without one).
-    type GradientAcc: Copy + Send + Sync + Default;
+    type GradientAcc: Accumulator;
     /// False for the collisionless "scheme": the driver then skips the density and force
     /// loops and the particles feel gravity only.
     const ACTIVE: bool = true;
@@ -380,6 +390,44 @@ pub trait Hydrodynamics<const D: usize>: Sync + Send {
         for (l, pj) in pj.iter().enumerate().take(n) {
             let dx = Vector::from_fn(|k| dx[k].0[l]);
             self.force_pair::<K>(acc, pi, pj, dx, r.0[l]);
+        }
+    }
+    /// The contributions of one pair to both particles at once (Newton's third law): j's to
+    /// i into `acc_i`, i's to j into `acc_j`, each the sum `force_pair` gives from that side
+    /// (`dx` = r_i - r_j). By default `force_pair` twice; a scheme whose two sides share
+    /// kernel gradients and dissipative terms computes them once, to the same bits.
+    #[inline(always)]
+    fn force_pair_both<K: Kernel>(
+        &self,
+        acc_i: &mut Self::ForceAcc,
+        acc_j: &mut Self::ForceAcc,
+        pi: &Self::Packed,
+        pj: &Self::Packed,
+        dx: Vector<D>,
+        r: f64,
+    ) {
+        self.force_pair::<K>(acc_i, pi, pj, dx, r);
+        self.force_pair::<K>(acc_j, pj, pi, -dx, r);
+    }
+    /// `force_pair_both` for the neighbours `pj[..n]` of one particle at once, as
+    /// `force_lanes`: lane l's term on neighbour l goes to `accs[js[l]]` (distinct for
+    /// l < n).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn force_lanes_both<K: Kernel>(
+        &self,
+        acc_i: &mut Self::ForceAcc,
+        accs: &mut [Self::ForceAcc],
+        js: &[usize; LANES],
+        pi: &Self::Packed,
+        pj: [&Self::Packed; LANES],
+        dx: &[Lanes; D],
+        r: Lanes,
+        n: usize,
+    ) {
+        for (l, pj) in pj.iter().enumerate().take(n) {
+            let dx = Vector::from_fn(|k| dx[k].0[l]);
+            self.force_pair_both::<K>(acc_i, &mut accs[js[l]], pi, pj, dx, r.0[l]);
         }
     }
     /// Stores the accumulated hydro acceleration and heating of particle `i`.

@@ -2,6 +2,7 @@
 //! dissipative pair terms (artificial viscosity and conductivity) with the pair's contribution
 //! to a_i, du_i/dt and the signal velocity. Each scheme supplies only its own pressure term.
 
+use crate::hydro::Accumulator;
 use crate::kernel::Kernel;
 use crate::math::lanes::{dot, sub};
 use crate::math::{LANES, Lanes, Real, Vector};
@@ -54,13 +55,16 @@ pub struct PairTerms<T, const D: usize> {
     pub v_signal: T,
 }
 
-/// The pair's terms from its force factor `f` and energy term `du` (holding the scheme's
-/// pressure terms) with the artificial viscosity Pi_ij at the mean kernel gradient
-/// g_bar = (g_i + g_j)/2 added: f += Pi_ij g_bar, du += Pi_ij w g_bar / 2 (Monaghan 1997;
-/// Price 2012 eq. 101), and the artificial conductivity (Price 2008 eq. 28; Wadsley et al.
-/// 2008): dv_i/dt = -m_j f dx / r, du_i/dt = m_j du, and the signal velocity.
+/// The pair's terms on both particles from its force factor `f` (the same from both sides)
+/// and the energy terms `du_i`, `du_j` (holding the scheme's pressure terms) with the
+/// artificial viscosity Pi_ij at the mean kernel gradient g_bar = (g_i + g_j)/2 added:
+/// f += Pi_ij g_bar, du += Pi_ij w g_bar / 2 (Monaghan 1997; Price 2012 eq. 101), and the
+/// artificial conductivity (Price 2008 eq. 28; Wadsley et al. 2008): dv_i/dt = -m_j f dx / r,
+/// du_i/dt = m_j du_i, dv_j/dt = m_i f dx / r, du_j/dt = m_i du_j, and the signal velocity.
 /// `w` = (v_i - v_j) . dx / r. One pair (`T = f64`) or lanes of pairs (`Lanes`), by the same
-/// operations.
+/// operations; each side's terms are bit for bit those computed from that side alone (every
+/// shared factor is symmetric in i and j, the conductivity antisymmetric, in IEEE
+/// arithmetic).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn pair_terms<T: Real, const D: usize>(
@@ -72,9 +76,8 @@ pub fn pair_terms<T: Real, const D: usize>(
     r: T,
     w: T,
     g_bar: T,
-    f: T,
-    du: T,
-) -> PairTerms<T, D> {
+    (f, du_i, du_j): (T, T, T),
+) -> [PairTerms<T, D>; 2] {
     let rinv = T::splat(1.0) / r;
     let rho_bar = T::splat(0.5) * (i.rho + j.rho);
     let pi_ij = viscosity.pi_ij(
@@ -87,19 +90,29 @@ pub fn pair_terms<T: Real, const D: usize>(
         T::splat(0.5) * (i.h + j.h),
     );
     let f = f + pi_ij * g_bar;
-    let du = du + T::splat(0.5) * pi_ij * w * g_bar;
-    let du = du + conductivity.du_dt(i.u, j.u, i.pressure, j.pressure, w, rho_bar, g_bar);
-    let kick = j.mass * f * rinv;
-    PairTerms {
-        dv_dt: std::array::from_fn(|k| -(dx[k] * kick)),
-        du_dt: j.mass * du,
-        v_signal: viscosity.signal_velocity(w, i.sound_speed, j.sound_speed),
-    }
+    let viscous = T::splat(0.5) * pi_ij * w * g_bar;
+    let heat = conductivity.du_dt(i.u, j.u, i.pressure, j.pressure, w, rho_bar, g_bar);
+    let v_signal = viscosity.signal_velocity(w, i.sound_speed, j.sound_speed);
+    let (kick_i, kick_j) = (j.mass * f * rinv, i.mass * f * rinv);
+    [
+        PairTerms {
+            dv_dt: std::array::from_fn(|k| -(dx[k] * kick_i)),
+            du_dt: j.mass * (du_i + viscous + heat),
+            v_signal,
+        },
+        PairTerms {
+            dv_dt: std::array::from_fn(|k| dx[k] * kick_j),
+            du_dt: i.mass * (du_j + viscous - heat),
+            v_signal,
+        },
+    ]
 }
 
-/// The pair terms of an SPH scheme whose own part is `pressure(g_i, g_j, w) -> (f, du)`
-/// (`pair_terms`), with g_i = dW/dr(r, h_i), g_j = dW/dr(r, h_j) and w = v_ij . r_ij / r: the
-/// kernel gradients, w and the dissipative terms that both SPH schemes share.
+/// The pair terms on both particles of an SPH scheme whose own part is
+/// `pressure(g_i, g_j, w) -> (f, du_i, du_j)` (`pair_terms`), with g_i = dW/dr(r, h_i),
+/// g_j = dW/dr(r, h_j) and w = v_ij . r_ij / r: the kernel gradients, w and the dissipative
+/// terms that both SPH schemes share. A caller that needs only i's terms takes the first;
+/// the other's arithmetic is then dead code and compiled away.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn sph_pair_terms<K: Kernel, T: Real, const D: usize>(
@@ -109,13 +122,12 @@ pub fn sph_pair_terms<K: Kernel, T: Real, const D: usize>(
     (vel_j, j): (&[T; D], &PairSide<T>),
     dx: &[T; D],
     r: T,
-    pressure: impl FnOnce(T, T, T) -> (T, T),
-) -> PairTerms<T, D> {
+    pressure: impl FnOnce(T, T, T) -> (T, T, T),
+) -> [PairTerms<T, D>; 2] {
     let gi = K::dw_dr_lanes::<D, T>(r, i.h);
     let gj = K::dw_dr_lanes::<D, T>(r, j.h);
     let rinv = T::splat(1.0) / r;
     let w = dot(&sub(vel_i, vel_j), dx) * rinv;
-    let (f, du) = pressure(gi, gj, w);
     pair_terms(
         viscosity,
         conductivity,
@@ -125,9 +137,17 @@ pub fn sph_pair_terms<K: Kernel, T: Real, const D: usize>(
         r,
         w,
         T::splat(0.5) * (gi + gj),
-        f,
-        du,
+        pressure(gi, gj, w),
     )
+}
+
+impl<const D: usize> Accumulator for ForceAcc<D> {
+    #[inline(always)]
+    fn merge(&mut self, o: &Self) {
+        self.acc += o.acc;
+        self.du_dt += o.du_dt;
+        self.v_signal = self.v_signal.max(o.v_signal);
+    }
 }
 
 impl<const D: usize> ForceAcc<D> {
@@ -151,6 +171,32 @@ impl<const D: usize> ForceAcc<D> {
             }
             self.du_dt += t.du_dt.0[l];
             self.v_signal = self.v_signal.max(t.v_signal.0[l]);
+        }
+    }
+
+    /// Adds the terms of lane `l` alone.
+    #[inline(always)]
+    fn add_lane(&mut self, t: &PairTerms<Lanes, D>, l: usize) {
+        for k in 0..D {
+            self.acc[k] += t.dv_dt[k].0[l];
+        }
+        self.du_dt += t.du_dt.0[l];
+        self.v_signal = self.v_signal.max(t.v_signal.0[l]);
+    }
+
+    /// Adds lanes 0..n of both sides' terms (`pair_terms`): i's to `self` in lane order,
+    /// lane l's of the neighbours to `accs[js[l]]` (`Hydrodynamics::force_lanes_both`).
+    #[inline(always)]
+    pub fn add_lanes_both(
+        &mut self,
+        accs: &mut [ForceAcc<D>],
+        js: &[usize; LANES],
+        [ti, tj]: &[PairTerms<Lanes, D>; 2],
+        n: usize,
+    ) {
+        self.add_lanes(ti, n);
+        for (l, &j) in js.iter().enumerate().take(n) {
+            accs[j].add_lane(tj, l);
         }
     }
 }
@@ -219,6 +265,85 @@ mod tests {
         }
         assert_eq!(one.du_dt.to_bits(), lanes.du_dt.to_bits(), "du/dt");
         assert_eq!(one.v_signal.to_bits(), lanes.v_signal.to_bits(), "v_signal");
+    }
+
+    /// Both sides of every pair of particle 0 with its 13 neighbours at once
+    /// (`force_pair_both`, `force_lanes_both`) against `force_pair` from each side: the same
+    /// bits on both particles.
+    fn both_sides_match<S: Hydrodynamics<3, ForceAcc = ForceAcc<3>>, K: Kernel>(scheme: &S) {
+        let p = particles();
+        let packed: Vec<S::Packed> = (0..14).map(|j| scheme.pack(&p, j)).collect();
+        let dx: Vec<Vector<3>> = (0..14).map(|j| p.pos[0] - p.pos[j]).collect();
+        let mut one = [ForceAcc::default(); 14];
+        for j in 1..14 {
+            let (a, b) = one.split_at_mut(j);
+            scheme.force_pair::<K>(&mut a[0], &packed[0], &packed[j], dx[j], dx[j].norm());
+            scheme.force_pair::<K>(&mut b[0], &packed[j], &packed[0], -dx[j], dx[j].norm());
+        }
+        let mut pair = [ForceAcc::default(); 14];
+        for j in 1..14 {
+            let (a, b) = pair.split_at_mut(j);
+            let (pi, pj, r) = (&packed[0], &packed[j], dx[j].norm());
+            scheme.force_pair_both::<K>(&mut a[0], &mut b[0], pi, pj, dx[j], r);
+        }
+        let mut lanes = [ForceAcc::default(); 14];
+        for first in (1..14).step_by(LANES) {
+            let n = (14 - first).min(LANES);
+            let at = |l: usize| first + if l < n { l } else { 0 };
+            let d: [Lanes; 3] = std::array::from_fn(|k| Lanes::from_fn(|l| dx[at(l)][k]));
+            let r = Lanes::from_fn(|l| dx[at(l)].norm());
+            let pj = std::array::from_fn(|l| &packed[at(l)]);
+            let js = std::array::from_fn(|l| at(l) - 1);
+            let (a, b) = lanes.split_at_mut(1);
+            scheme.force_lanes_both::<K>(&mut a[0], b, &js, &packed[0], pj, &d, r, n);
+        }
+        for (name, got) in [("force_pair_both", &pair), ("force_lanes_both", &lanes)] {
+            let heated = one.iter().filter(|o| o.du_dt != 0.0).count();
+            assert!(
+                heated > 7 && one.iter().all(|o| o.v_signal > 0.0),
+                "{heated}"
+            );
+            for (i, (o, g)) in one.iter().zip(got.iter()).enumerate() {
+                for k in 0..3 {
+                    assert_eq!(
+                        o.acc[k].to_bits(),
+                        g.acc[k].to_bits(),
+                        "{name}: a[{k}] of {i}"
+                    );
+                }
+                assert_eq!(o.du_dt.to_bits(), g.du_dt.to_bits(), "{name}: du/dt of {i}");
+                assert_eq!(
+                    o.v_signal.to_bits(),
+                    g.v_signal.to_bits(),
+                    "{name}: v_sig of {i}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn both_sides_at_once_give_each_sides_terms() {
+        for form in [ViscosityForm::Monaghan97, ViscosityForm::LattanzioMonaghan] {
+            for cond in [ConductivityForm::Price2008, ConductivityForm::Wadsley2008] {
+                let viscosity = Viscosity {
+                    form,
+                    beta: 2.0,
+                    switch: Switch::new(&Params::default()),
+                };
+                let conductivity = Conductivity::new(&CondParams {
+                    form: cond,
+                    alpha_u: 1.0,
+                });
+                let gradh = GradhSph::new(Eos::Adiabatic { gamma: 1.4 }, viscosity, 0.2)
+                    .with_conductivity(conductivity);
+                both_sides_match::<_, M4>(&gradh);
+                both_sides_match::<_, WendlandC4>(&gradh);
+                let entropy =
+                    PressureEntropySph::new(1.4, viscosity, 0.2).with_conductivity(conductivity);
+                both_sides_match::<_, M4>(&entropy);
+                both_sides_match::<_, WendlandC4>(&entropy);
+            }
+        }
     }
 
     #[test]

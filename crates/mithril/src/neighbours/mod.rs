@@ -16,7 +16,7 @@ use rayon::prelude::*;
 
 use crate::boundary::{Boundary, Periods};
 use crate::error::{Error, Result};
-use crate::hydro::{DensitySums, Hydrodynamics};
+use crate::hydro::{Accumulator, DensitySums, Hydrodynamics};
 use crate::kernel::{Kernel, KernelKind};
 use crate::math::{LANES, Lanes, Matrix, Real, Vector};
 use crate::module::SampledFunction;
@@ -70,6 +70,11 @@ struct Candidates<const D: usize, P> {
     hits: Vec<u32>,
     /// Scratch: the slots one tree walk of the gather found.
     near: Vec<u32>,
+    /// Scratch of `pair_sum_both`: its particle's neighbours by where their terms go, as
+    /// (candidate, accumulator) pairs and, for mirror images, candidates.
+    in_block: Vec<[u32; 2]>,
+    beyond: Vec<[u32; 2]>,
+    images: Vec<u32>,
 }
 
 /// The `Candidates::index` of a mirror image.
@@ -161,6 +166,9 @@ impl<const D: usize, P: Copy> Candidates<D, P> {
             r2: Vec::new(),
             hits: Vec::new(),
             near: Vec::new(),
+            in_block: Vec::new(),
+            beyond: Vec::new(),
+            images: Vec::new(),
         }
     }
 
@@ -633,7 +641,7 @@ fn gradient_sums<K: Kernel, const D: usize, const WRAP: bool>(
 /// and `force_pair`); meshless schemes add a gradient pass before it.
 pub trait PairPass<const D: usize>: Sync {
     type Packed: Copy + Send + Sync;
-    type Acc: Copy + Send + Sync + Default;
+    type Acc: Accumulator;
     fn pack(&self, parts: &Particles<D>, j: usize) -> Self::Packed;
     fn reflect(&self, packed: &mut Self::Packed, axis: usize);
     /// Adds j's contribution to i; `dx` = r_i - r_j (minimum image), `r` = |dx| > 0.
@@ -659,6 +667,41 @@ pub trait PairPass<const D: usize>: Sync {
         for (l, pj) in pj.iter().enumerate().take(n) {
             let dx = Vector::from_fn(|k| dx[k].0[l]);
             self.pair(acc, pi, pj, dx, r.0[l]);
+        }
+    }
+    /// The pair's contributions to both particles (`Hydrodynamics::force_pair_both`): j's to
+    /// i into `acc_i`, i's to j into `acc_j`.
+    #[inline(always)]
+    fn pair_both(
+        &self,
+        acc_i: &mut Self::Acc,
+        acc_j: &mut Self::Acc,
+        pi: &Self::Packed,
+        pj: &Self::Packed,
+        dx: Vector<D>,
+        r: f64,
+    ) {
+        self.pair(acc_i, pi, pj, dx, r);
+        self.pair(acc_j, pj, pi, -dx, r);
+    }
+    /// `pair_both` for the neighbours `pj[..n]` at once, lane l's term on the neighbour into
+    /// `accs[js[l]]` (`Hydrodynamics::force_lanes_both`).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn pair_lanes_both(
+        &self,
+        acc_i: &mut Self::Acc,
+        accs: &mut [Self::Acc],
+        js: &[usize; LANES],
+        pi: &Self::Packed,
+        pj: [&Self::Packed; LANES],
+        dx: &[Lanes; D],
+        r: Lanes,
+        n: usize,
+    ) {
+        for (l, pj) in pj.iter().enumerate().take(n) {
+            let dx = Vector::from_fn(|k| dx[k].0[l]);
+            self.pair_both(acc_i, &mut accs[js[l]], pi, pj, dx, r.0[l]);
         }
     }
 }
@@ -692,6 +735,33 @@ impl<S: Hydrodynamics<D>, K: Kernel, const D: usize> PairPass<D> for ForcePass<'
         n: usize,
     ) {
         self.0.force_lanes::<K>(acc, pi, pj, dx, r, n)
+    }
+    #[inline(always)]
+    fn pair_both(
+        &self,
+        acc_i: &mut S::ForceAcc,
+        acc_j: &mut S::ForceAcc,
+        pi: &S::Packed,
+        pj: &S::Packed,
+        dx: Vector<D>,
+        r: f64,
+    ) {
+        self.0.force_pair_both::<K>(acc_i, acc_j, pi, pj, dx, r)
+    }
+    #[inline(always)]
+    fn pair_lanes_both(
+        &self,
+        acc_i: &mut S::ForceAcc,
+        accs: &mut [S::ForceAcc],
+        js: &[usize; LANES],
+        pi: &S::Packed,
+        pj: [&S::Packed; LANES],
+        dx: &[Lanes; D],
+        r: Lanes,
+        n: usize,
+    ) {
+        self.0
+            .force_lanes_both::<K>(acc_i, accs, js, pi, pj, dx, r, n)
     }
 }
 
@@ -775,6 +845,10 @@ pub fn gradient_loop<S: Hydrodynamics<D>, const D: usize>(
 /// A pair pass over every pair with |r_ij| < max(support_i, support_j), the supports being
 /// `K::SUPPORT` h (see `force_loop`). With `record`, which must have been `start`ed, every
 /// summed particle's neighbours are also written to it.
+///
+/// Without `active` or `record` each pair inside a block of consecutive leaves is evaluated
+/// once for both particles (`pair_loop_both`); otherwise every particle's sum is taken over its
+/// own neighbours, each pair evaluated from both sides.
 pub fn pair_loop<K: Kernel, P: PairPass<D>, const D: usize>(
     pass: &P,
     tree: &Tree<D>,
@@ -784,6 +858,9 @@ pub fn pair_loop<K: Kernel, P: PairPass<D>, const D: usize>(
     record: Option<&NeighbourLists>,
     out: &mut Vec<P::Acc>,
 ) {
+    if active.is_none() && record.is_none() {
+        return pair_loop_both::<K, P, D>(pass, tree, parts, boundary, out);
+    }
     if active.is_none() {
         out.clear();
     }
@@ -801,48 +878,18 @@ pub fn pair_loop<K: Kernel, P: PairPass<D>, const D: usize>(
                 .filter(|&s| is_active(s))
                 .map(|s| support[s])
                 .fold(0.0, f64::max);
-            cands.clear();
-            let reach = radius.max(tree.nodes[0].r_max);
             let (lo, hi) = active_box(node, &parts.pos, active);
-            let centre = (lo + hi) * 0.5;
-            let periods = boundary.any_periodic().then(|| boundary.periods());
-            let mut near = std::mem::take(&mut cands.near);
-            for_each_image(boundary, &lo, &hi, reach, |refl, ilo, ihi| {
-                near.clear();
-                tree.for_each_near_box(
-                    &ilo,
-                    &ihi,
-                    radius,
-                    true,
-                    &parts.pos,
-                    &support,
-                    boundary,
-                    |j| near.push(j as u32),
-                );
-                cands.append(&near, |j| {
-                    let mut packed = pass.pack(parts, j);
-                    refl.apply_to(|axis| pass.reflect(&mut packed, axis));
-                    let xj = unwrap_near(
-                        &refl.position(&parts.pos[j], boundary),
-                        &centre,
-                        periods.as_ref(),
-                    );
-                    (xj, support[j], packed)
-                });
-                if record.is_some() {
-                    let real = refl.side == [0; D];
-                    cands
-                        .index
-                        .extend(near.iter().map(|&j| if real { j } else { NOT_REAL }));
-                }
-            });
-            cands.near = near;
-            // Whether the nearest images are exact is decided by the supports actually gathered
-            // (a leaf far from the few particles with the largest h needs no wrapping), not by
-            // `reach`, the bound over the whole tree that the mirror images need before the
-            // gather.
-            let gathered = cands.support.iter().fold(radius, |a, &b| a.max(b));
-            let wrap = !images_are_local(boundary, &lo, &hi, gathered);
+            let wrap = gather_pairs(
+                pass,
+                tree,
+                parts,
+                boundary,
+                &support,
+                (lo, hi, radius),
+                0,
+                record.is_some(),
+                cands,
+            );
             let mut lists = record.map(NeighbourLists::buffer);
             let mut none = Vec::new();
             for (k, s) in node.range().enumerate() {
@@ -866,6 +913,149 @@ pub fn pair_loop<K: Kernel, P: PairPass<D>, const D: usize>(
                 };
             }
         });
+}
+
+/// Particles per block of `pair_loop_both` (at least; whole leaves): blocks spread the work
+/// over the threads. A constant, so that the sums do not depend on the thread count.
+const PAIR_BLOCK: usize = 4096;
+
+/// What a block of `pair_loop_both` adds to particles of later blocks: one entry per pair.
+struct Outbox<A> {
+    slot: Vec<u32>,
+    acc: Vec<A>,
+}
+
+/// The pair pass of every particle with each pair evaluated once for both particles (Newton's
+/// third law: `PairPass::pair_both`), over blocks of consecutive leaves in parallel. A pair is
+/// found by the leaf of its lower slot, which gathers only the slots from its own first one on
+/// (and all mirror images, whose pairs count for the gathering particle alone). A block adds
+/// to its own particles' sums directly and lists what it adds to later blocks' particles
+/// (`Outbox`), merged into their sums after all blocks, in block order. Every sum is thus
+/// taken in an order fixed by the tree alone, whatever the number of threads.
+fn pair_loop_both<K: Kernel, P: PairPass<D>, const D: usize>(
+    pass: &P,
+    tree: &Tree<D>,
+    parts: &Particles<D>,
+    boundary: &Boundary<D>,
+    out: &mut Vec<P::Acc>,
+) {
+    out.clear();
+    out.resize(parts.len(), P::Acc::default());
+    let support: Vec<f64> = parts.h.iter().map(|h| K::SUPPORT * h).collect();
+    let mut blocks = Vec::new();
+    let (mut rest, mut first, mut b0, mut count) = (&mut out[..], 0, 0, 0);
+    for (k, &leaf) in tree.leaves.iter().enumerate() {
+        count += tree.nodes[leaf as usize].count as usize;
+        if count >= PAIR_BLOCK || k + 1 == tree.leaves.len() {
+            let (block, tail) = std::mem::take(&mut rest).split_at_mut(count);
+            blocks.push((b0, &tree.leaves[first..=k], block));
+            (rest, first, b0, count) = (tail, k + 1, b0 + count, 0);
+        }
+    }
+    let outboxes: Vec<Outbox<P::Acc>> = blocks
+        .into_par_iter()
+        .map_init(
+            Candidates::<D, P::Packed>::new,
+            |cands, (b0, leaves, block)| {
+                let mut outbox = Outbox {
+                    slot: Vec::new(),
+                    acc: Vec::new(),
+                };
+                for &leaf in leaves {
+                    let node = &tree.nodes[leaf as usize];
+                    let radius = node.range().map(|s| support[s]).fold(0.0, f64::max);
+                    let wrap = gather_pairs(
+                        pass,
+                        tree,
+                        parts,
+                        boundary,
+                        &support,
+                        (node.lo, node.hi, radius),
+                        node.start as usize,
+                        true,
+                        cands,
+                    );
+                    for s in node.range() {
+                        let (si, b, o) = (support[s], boundary, &mut outbox);
+                        if wrap {
+                            pair_sum_both::<P, D, true>(pass, parts, s, si, cands, b, b0, block, o);
+                        } else {
+                            pair_sum_both::<P, D, false>(
+                                pass, parts, s, si, cands, b, b0, block, o,
+                            );
+                        }
+                    }
+                }
+                outbox
+            },
+        )
+        .collect();
+    for o in &outboxes {
+        for (&t, a) in o.slot.iter().zip(&o.acc) {
+            out[t as usize].merge(a);
+        }
+    }
+}
+
+/// Gathers a pair pass's candidates for the particles in the box (lo, hi) whose supports reach
+/// at most `radius`: every particle, and mirror image, within `radius` of the box or whose own
+/// support reaches it, packed by `pass` and moved to the periodic image nearest the box; of
+/// the real particles only the slots from `first` on. With `index` the candidates' slots are kept
+/// (`NOT_REAL` for mirror images). Returns whether the separations need the minimum-image
+/// wrap (`images_are_local`).
+#[allow(clippy::too_many_arguments)]
+fn gather_pairs<P: PairPass<D>, const D: usize>(
+    pass: &P,
+    tree: &Tree<D>,
+    parts: &Particles<D>,
+    boundary: &Boundary<D>,
+    support: &[f64],
+    (lo, hi, radius): (Vector<D>, Vector<D>, f64),
+    first: usize,
+    index: bool,
+    cands: &mut Candidates<D, P::Packed>,
+) -> bool {
+    cands.clear();
+    let reach = radius.max(tree.nodes[0].r_max);
+    let centre = (lo + hi) * 0.5;
+    let periods = boundary.any_periodic().then(|| boundary.periods());
+    let mut near = std::mem::take(&mut cands.near);
+    for_each_image(boundary, &lo, &hi, reach, |refl, ilo, ihi| {
+        let real = refl.side == [0; D];
+        near.clear();
+        tree.for_each_near_box_from(
+            if real { first } else { 0 },
+            &ilo,
+            &ihi,
+            radius,
+            true,
+            &parts.pos,
+            support,
+            boundary,
+            |j| near.push(j as u32),
+        );
+        cands.append(&near, |j| {
+            let mut packed = pass.pack(parts, j);
+            refl.apply_to(|axis| pass.reflect(&mut packed, axis));
+            let xj = unwrap_near(
+                &refl.position(&parts.pos[j], boundary),
+                &centre,
+                periods.as_ref(),
+            );
+            (xj, support[j], packed)
+        });
+        if index {
+            cands
+                .index
+                .extend(near.iter().map(|&j| if real { j } else { NOT_REAL }));
+        }
+    });
+    cands.near = near;
+    // Whether the nearest images are exact is decided by the supports actually gathered (a
+    // leaf far from the few particles with the largest h needs no wrapping), not by `reach`,
+    // the bound over the whole tree that the mirror images need before the gather.
+    let gathered = cands.support.iter().fold(radius, |a, &b| a.max(b));
+    !images_are_local(boundary, &lo, &hi, gathered)
 }
 
 /// The sum of a pass's pair terms on particle `s` from the gathered candidates: the pairs
@@ -907,7 +1097,8 @@ fn pair_sum<P: PairPass<D>, const D: usize, const WRAP: bool, const REC: bool>(
             batch[n] = j;
             n += 1;
             if n == LANES {
-                pair_batch::<P, D, WRAP>(pass, &mut acc, &pi, &xi, &batch, n, cands, boundary);
+                let (dx, r) = batch_lanes::<P, D, WRAP>(&xi, &batch, cands, boundary);
+                pass.pair_lanes(&mut acc, &pi, batch.map(|j| &cands.data[j]), &dx, r, n);
                 n = 0;
             }
         }
@@ -917,7 +1108,8 @@ fn pair_sum<P: PairPass<D>, const D: usize, const WRAP: bool, const REC: bool>(
         for slot in n..LANES {
             batch[slot] = batch[0];
         }
-        pair_batch::<P, D, WRAP>(pass, &mut acc, &pi, &xi, &batch, n, cands, boundary);
+        let (dx, r) = batch_lanes::<P, D, WRAP>(&xi, &batch, cands, boundary);
+        pass.pair_lanes(&mut acc, &pi, batch.map(|j| &cands.data[j]), &dx, r, n);
     }
     if REC {
         list[head - 1] = (list.len() - head) as u32;
@@ -925,20 +1117,124 @@ fn pair_sum<P: PairPass<D>, const D: usize, const WRAP: bool, const REC: bool>(
     acc
 }
 
-/// The pass's pair terms on particle i (`pi` at `xi`) from the candidates `batch[..n]`, their
-/// separations and distances gathered into lanes.
+/// `pair_sum` within a block of `pair_loop_both` whose sums `block` start at slot `b0`, with
+/// the candidates of s's leaf: the pairs of s with later slots are evaluated for both
+/// particles (the other's terms into `block`, or `outbox` beyond it), those with mirror
+/// images for s alone, those with earlier slots of the leaf not at all (they already are in
+/// s's sum).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn pair_batch<P: PairPass<D>, const D: usize, const WRAP: bool>(
+fn pair_sum_both<P: PairPass<D>, const D: usize, const WRAP: bool>(
+    pass: &P,
+    parts: &Particles<D>,
+    s: usize,
+    ri: f64,
+    cands: &mut Candidates<D, P::Packed>,
+    boundary: &Boundary<D>,
+    b0: usize,
+    block: &mut [P::Acc],
+    outbox: &mut Outbox<P::Acc>,
+) {
+    let xi = parts.pos[s];
+    let pi = pass.pack(parts, s);
+    cands.distances2::<WRAP>(&xi, boundary);
+    let hits = hits_within(&cands.r2, ri * ri, Some(&cands.support), &mut cands.hits);
+    let b1 = b0 + block.len();
+    let (head, later) = block.split_at_mut(s + 1 - b0);
+    let acc = &mut head[s - b0];
+    let (mut in_block, mut beyond, mut images) = (
+        std::mem::take(&mut cands.in_block),
+        std::mem::take(&mut cands.beyond),
+        std::mem::take(&mut cands.images),
+    );
+    in_block.clear();
+    beyond.clear();
+    images.clear();
+    for &j in &cands.hits[..hits] {
+        let t = cands.index[j as usize];
+        if cands.r2[j as usize] == 0.0 || (t as usize) <= s {
+            continue;
+        }
+        if t == NOT_REAL {
+            images.push(j);
+        } else if (t as usize) < b1 {
+            in_block.push([j, (t as usize - s - 1) as u32]);
+        } else {
+            beyond.push([j, outbox.acc.len() as u32]);
+            outbox.slot.push(t);
+            outbox.acc.push(P::Acc::default());
+        }
+    }
+    pair_batches_both::<P, D, WRAP>(pass, acc, later, &pi, &xi, &in_block, cands, boundary);
+    pair_batches_both::<P, D, WRAP>(
+        pass,
+        acc,
+        &mut outbox.acc,
+        &pi,
+        &xi,
+        &beyond,
+        cands,
+        boundary,
+    );
+    pair_batches::<P, D, WRAP>(pass, acc, &pi, &xi, &images, cands, boundary);
+    (cands.in_block, cands.beyond, cands.images) = (in_block, beyond, images);
+}
+
+/// The pass's pair terms on particle i (`pi` at `xi`) from the candidates `list`, `LANES` at a
+/// time (not inlined: one copy of the pair terms serves every caller).
+#[inline(never)]
+fn pair_batches<P: PairPass<D>, const D: usize, const WRAP: bool>(
     pass: &P,
     acc: &mut P::Acc,
     pi: &P::Packed,
     xi: &Vector<D>,
-    batch: &[usize; LANES],
-    n: usize,
+    list: &[u32],
     cands: &Candidates<D, P::Packed>,
     boundary: &Boundary<D>,
 ) {
+    for chunk in list.chunks(LANES) {
+        // The unused lanes of a last, partial batch repeat its first neighbour; the pass
+        // ignores them.
+        let batch: [usize; LANES] =
+            std::array::from_fn(|l| chunk.get(l).copied().unwrap_or(chunk[0]) as usize);
+        let (dx, r) = batch_lanes::<P, D, WRAP>(xi, &batch, cands, boundary);
+        let pj = batch.map(|j| &cands.data[j]);
+        pass.pair_lanes(acc, pi, pj, &dx, r, chunk.len());
+    }
+}
+
+/// The pass's pair terms on both particles of the pairs of i (`pi` at `xi`) with the
+/// candidates `list`, (candidate, index in `accs` of its sums), `LANES` at a time.
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn pair_batches_both<P: PairPass<D>, const D: usize, const WRAP: bool>(
+    pass: &P,
+    acc: &mut P::Acc,
+    accs: &mut [P::Acc],
+    pi: &P::Packed,
+    xi: &Vector<D>,
+    list: &[[u32; 2]],
+    cands: &Candidates<D, P::Packed>,
+    boundary: &Boundary<D>,
+) {
+    for chunk in list.chunks(LANES) {
+        let entry = |l: usize| chunk.get(l).copied().unwrap_or(chunk[0]);
+        let batch: [usize; LANES] = std::array::from_fn(|l| entry(l)[0] as usize);
+        let at: [usize; LANES] = std::array::from_fn(|l| entry(l)[1] as usize);
+        let (dx, r) = batch_lanes::<P, D, WRAP>(xi, &batch, cands, boundary);
+        let pj = batch.map(|j| &cands.data[j]);
+        pass.pair_lanes_both(acc, accs, &at, pi, pj, &dx, r, chunk.len());
+    }
+}
+
+/// The separations x_i - x_j and distances of the candidates `batch`, in lanes.
+#[inline(always)]
+fn batch_lanes<P: PairPass<D>, const D: usize, const WRAP: bool>(
+    xi: &Vector<D>,
+    batch: &[usize; LANES],
+    cands: &Candidates<D, P::Packed>,
+    boundary: &Boundary<D>,
+) -> ([Lanes; D], Lanes) {
     let dx: [Lanes; D] = if WRAP {
         let d: [Vector<D>; LANES] =
             std::array::from_fn(|l| boundary.separation(xi, &cands.position(batch[l])));
@@ -946,9 +1242,7 @@ fn pair_batch<P: PairPass<D>, const D: usize, const WRAP: bool>(
     } else {
         std::array::from_fn(|k| Lanes::from_fn(|l| xi[k] - cands.x[k][batch[l]]))
     };
-    let r = Lanes::from_fn(|l| cands.r2[batch[l]]).sqrt();
-    let pj = batch.map(|j| &cands.data[j]);
-    pass.pair_lanes(acc, pi, pj, &dx, r, n);
+    (dx, Lanes::from_fn(|l| cands.r2[batch[l]]).sqrt())
 }
 
 /// A pair pass that sums nothing, for `neighbour_lists`.
@@ -1051,6 +1345,7 @@ fn separation<const D: usize, const WRAP: bool>(
 mod tests {
     use super::*;
     use crate::boundary::BoundaryKind;
+    use crate::kernel::M4;
     use crate::math::random::Random;
     use crate::tree::{TreeKind, build};
 
@@ -1114,6 +1409,104 @@ mod tests {
                 assert_eq!(got[i], want, "{kind:?}: particle {i}");
             }
             assert!(pairs > 10 * n / 2, "{kind:?}: {pairs} pairs");
+        }
+    }
+
+    /// Sums of a pair term that is not symmetric in i and j.
+    #[derive(Clone, Copy, Debug, Default)]
+    struct Moments {
+        pairs: u32,
+        sum: f64,
+        first: Vector<3>,
+        max: f64,
+    }
+
+    impl Accumulator for Moments {
+        fn merge(&mut self, o: &Self) {
+            self.pairs += o.pairs;
+            self.sum += o.sum;
+            self.first += o.first;
+            self.max = self.max.max(o.max);
+        }
+    }
+
+    /// Packs (q, v_x) of a particle; a mirror image reverses v_x on the x axis.
+    struct MomentPass;
+
+    impl PairPass<3> for MomentPass {
+        type Packed = [f64; 2];
+        type Acc = Moments;
+        fn pack(&self, parts: &Particles<3>, j: usize) -> [f64; 2] {
+            [parts.u[j], parts.vel[j][0]]
+        }
+        fn reflect(&self, packed: &mut [f64; 2], axis: usize) {
+            if axis == 0 {
+                packed[1] = -packed[1];
+            }
+        }
+        fn pair(&self, acc: &mut Moments, pi: &[f64; 2], pj: &[f64; 2], dx: Vector<3>, r: f64) {
+            acc.pairs += 1;
+            acc.sum += pj[0] * r * r * (2.0 + pj[1]) + pi[0];
+            acc.first += dx * (pj[0] - 0.3 * pi[1]);
+            acc.max = acc.max.max(pi[0] + pj[0] * r);
+        }
+    }
+
+    /// Each pair evaluated once for both particles (`pair_loop_both`, with several blocks and
+    /// pairs across them) against every particle's own sum over its neighbours (the loop that
+    /// `active` selects): the same pairs, and sums equal to round-off, in a box periodic on
+    /// one axis, mirror-walled on another and open on the third, on each kind of tree.
+    #[test]
+    fn pairs_evaluated_once_give_each_particles_own_sums() {
+        let boundary = Boundary::<3> {
+            lo: Vector::zero(),
+            hi: Vector::splat(1.0),
+            kind: [
+                BoundaryKind::Mirror,
+                BoundaryKind::Periodic,
+                BoundaryKind::Open,
+            ],
+        };
+        for kind in TreeKind::ALL {
+            let mut rng = Random::new(3);
+            let n = 3 * PAIR_BLOCK;
+            let raw: Vec<Vector<3>> = (0..n)
+                .map(|_| Vector::from_slice(&[rng.uniform(), rng.uniform(), rng.uniform()]))
+                .collect();
+            let (mut tree, perm) = build(kind, &raw, 16);
+            let mut parts = Particles::<3>::with_capacity(n);
+            for (k, &p) in perm.iter().enumerate() {
+                let h = rng.uniform_in(0.02, 0.05);
+                let v = Vector::from_slice(&[rng.uniform_in(-1.0, 1.0), 0.0, 0.0]);
+                parts.push(k as u64, 1.0, raw[p], v, rng.uniform_in(0.5, 2.0), h);
+            }
+            let support: Vec<f64> = parts.h.iter().map(|h| 2.0 * h).collect();
+            tree.restock(&parts.pos, &support);
+            let all = vec![true; n];
+            let (mut once, mut own) = (Vec::new(), Vec::new());
+            pair_loop::<M4, _, 3>(&MomentPass, &tree, &parts, &boundary, None, None, &mut once);
+            let active = Some(&all[..]);
+            pair_loop::<M4, _, 3>(
+                &MomentPass,
+                &tree,
+                &parts,
+                &boundary,
+                active,
+                None,
+                &mut own,
+            );
+            let mut pairs = 0;
+            for (i, (a, b)) in once.iter().zip(&own).enumerate() {
+                assert_eq!(a.pairs, b.pairs, "{kind:?}: particle {i}");
+                assert!((a.sum - b.sum).abs() <= 1e-12 * b.sum, "{kind:?}: {i}");
+                assert!(
+                    (a.first - b.first).norm() <= 1e-12 * (1.0 + b.first.norm()),
+                    "{i}"
+                );
+                assert!((a.max - b.max).abs() <= 1e-12 * b.max, "{kind:?}: {i}");
+                pairs += b.pairs;
+            }
+            assert!(pairs as usize > 10 * n, "{kind:?}: {pairs} pairs");
         }
     }
 }

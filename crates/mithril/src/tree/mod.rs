@@ -182,6 +182,34 @@ impl<const D: usize> Tree<D> {
         pos: &[Vector<D>],
         support: &[f64],
         boundary: &Boundary<D>,
+        visit: impl FnMut(usize),
+    ) {
+        self.for_each_near_box_from(
+            0,
+            lo,
+            hi,
+            radius,
+            use_support,
+            pos,
+            support,
+            boundary,
+            visit,
+        )
+    }
+
+    /// `for_each_near_box` over the slots from `first` on only: the subtrees of lower slots
+    /// are not entered.
+    #[allow(clippy::too_many_arguments)]
+    pub fn for_each_near_box_from(
+        &self,
+        first: usize,
+        lo: &Vector<D>,
+        hi: &Vector<D>,
+        radius: f64,
+        use_support: bool,
+        pos: &[Vector<D>],
+        support: &[f64],
+        boundary: &Boundary<D>,
         mut visit: impl FnMut(usize),
     ) {
         if self.nodes.is_empty() {
@@ -191,6 +219,10 @@ impl<const D: usize> Tree<D> {
         let mut n = 0u32;
         while n != NONE {
             let node = &self.nodes[n as usize];
+            if node.range().end <= first {
+                n = node.next;
+                continue;
+            }
             let reach = if use_support {
                 radius.max(node.r_max)
             } else {
@@ -206,11 +238,11 @@ impl<const D: usize> Tree<D> {
                 // member (which pass is hard to predict), then visited.
                 let mut near = [0u32; 32];
                 let range = node.range();
-                let mut first = range.start;
-                while first < range.end {
-                    let last = range.end.min(first + near.len());
+                let mut from = range.start.max(first);
+                while from < range.end {
+                    let last = range.end.min(from + near.len());
                     let mut found = 0;
-                    for s in first..last {
+                    for s in from..last {
                         let r = if use_support {
                             radius.max(support[s])
                         } else {
@@ -223,7 +255,7 @@ impl<const D: usize> Tree<D> {
                     for &s in &near[..found] {
                         visit(s as usize);
                     }
-                    first = last;
+                    from = last;
                 }
                 n = node.next;
             } else {

@@ -89,7 +89,7 @@ impl GradhSph {
         pj: &Packed<D, T>,
         dx: &[T; D],
         r: T,
-    ) -> PairTerms<T, D> {
+    ) -> [PairTerms<T, D>; 2] {
         sph_pair_terms::<K, T, D>(
             &self.viscosity,
             &self.conductivity,
@@ -98,7 +98,13 @@ impl GradhSph {
             dx,
             r,
             // The grad-h pressure terms, with the Omega factors in pfac.
-            |gi, gj, w| (pi.pfac * gi + pj.pfac * gj, pi.pfac * w * gi),
+            |gi, gj, w| {
+                (
+                    pi.pfac * gi + pj.pfac * gj,
+                    pi.pfac * w * gi,
+                    pj.pfac * w * gj,
+                )
+            },
         )
     }
 }
@@ -157,7 +163,7 @@ impl<const D: usize> Hydrodynamics<D> for GradhSph {
         dx: Vector<D>,
         r: f64,
     ) {
-        acc.add(&self.pair_terms::<K, f64, D>(pi, pj, &dx.0, r));
+        acc.add(&self.pair_terms::<K, f64, D>(pi, pj, &dx.0, r)[0]);
     }
 
     #[inline(always)]
@@ -171,7 +177,38 @@ impl<const D: usize> Hydrodynamics<D> for GradhSph {
         n: usize,
     ) {
         let terms = self.pair_terms::<K, Lanes, D>(&pi.splat(), &Packed::lanes(pj), dx, r);
-        acc.add_lanes(&terms, n);
+        acc.add_lanes(&terms[0], n);
+    }
+
+    #[inline(always)]
+    fn force_pair_both<K: Kernel>(
+        &self,
+        acc_i: &mut ForceAcc<D>,
+        acc_j: &mut ForceAcc<D>,
+        pi: &Packed<D>,
+        pj: &Packed<D>,
+        dx: Vector<D>,
+        r: f64,
+    ) {
+        let [ti, tj] = self.pair_terms::<K, f64, D>(pi, pj, &dx.0, r);
+        acc_i.add(&ti);
+        acc_j.add(&tj);
+    }
+
+    #[inline(always)]
+    fn force_lanes_both<K: Kernel>(
+        &self,
+        acc_i: &mut ForceAcc<D>,
+        accs: &mut [ForceAcc<D>],
+        js: &[usize; LANES],
+        pi: &Packed<D>,
+        pj: [&Packed<D>; LANES],
+        dx: &[Lanes; D],
+        r: Lanes,
+        n: usize,
+    ) {
+        let terms = self.pair_terms::<K, Lanes, D>(&pi.splat(), &Packed::lanes(pj), dx, r);
+        acc_i.add_lanes_both(accs, js, &terms, n);
     }
 
     fn predicted(&self, p: &mut Particles<D>, i: usize) {

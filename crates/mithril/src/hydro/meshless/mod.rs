@@ -38,7 +38,7 @@ pub mod limiter;
 
 use crate::eos::Eos;
 use crate::hydro::riemann::{FaceState, Primitive, RiemannSolverKind};
-use crate::hydro::{DensitySums, Hydrodynamics, Motion};
+use crate::hydro::{Accumulator, DensitySums, Hydrodynamics, Motion};
 use crate::kernel::{Kernel, KernelKind};
 use crate::math::{Matrix, Vector};
 use crate::particles::Particles;
@@ -227,6 +227,32 @@ impl<const D: usize> FluxSums<D> {
         self.mass_lever += d.mass_lever * w;
         self.momentum += d.momentum * w;
         self.energy += d.energy * w;
+    }
+}
+
+impl<const D: usize> Accumulator for FluxSums<D> {
+    fn merge(&mut self, o: &Self) {
+        self.add(o);
+        self.v_signal = self.v_signal.max(o.v_signal);
+    }
+}
+
+impl<const D: usize> Accumulator for GradientSums<D> {
+    fn merge(&mut self, o: &Self) {
+        self.e += o.e;
+        self.rho += o.rho;
+        self.p += o.p;
+        self.v += o.v;
+        for (range, other) in [
+            (&mut self.rho_range, o.rho_range),
+            (&mut self.p_range, o.p_range),
+        ] {
+            range.0 = range.0.min(other.0);
+            range.1 = range.1.max(other.1);
+        }
+        self.v_lo = self.v_lo.min(&o.v_lo);
+        self.v_hi = self.v_hi.max(&o.v_hi);
+        self.r_max = self.r_max.max(o.r_max);
     }
 }
 

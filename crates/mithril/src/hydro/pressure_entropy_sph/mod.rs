@@ -115,7 +115,7 @@ impl PressureEntropySph {
         pj: &Packed<D, T>,
         dx: &[T; D],
         r: T,
-    ) -> PairTerms<T, D> {
+    ) -> [PairTerms<T, D>; 2] {
         sph_pair_terms::<K, T, D>(
             &self.viscosity,
             &self.conductivity,
@@ -127,7 +127,7 @@ impl PressureEntropySph {
                 // (gamma-1)^2 u_i u_j f_ij / P_i (Hopkins 2013 eqs. 8-9): see `Packed::a`.
                 let ci = pi.a * pj.side.u - pi.b;
                 let cj = pj.a * pi.side.u - pj.b;
-                (ci * gi + cj * gj, ci * w * gi)
+                (ci * gi + cj * gj, ci * w * gi, cj * w * gj)
             },
         )
     }
@@ -213,7 +213,7 @@ impl<const D: usize> Hydrodynamics<D> for PressureEntropySph {
         dx: Vector<D>,
         r: f64,
     ) {
-        acc.add(&self.pair_terms::<K, f64, D>(pi, pj, &dx.0, r));
+        acc.add(&self.pair_terms::<K, f64, D>(pi, pj, &dx.0, r)[0]);
     }
 
     #[inline(always)]
@@ -228,7 +228,39 @@ impl<const D: usize> Hydrodynamics<D> for PressureEntropySph {
     ) {
         let pi = Packed::lanes([pi; LANES]);
         let terms = self.pair_terms::<K, Lanes, D>(&pi, &Packed::lanes(pj), dx, r);
-        acc.add_lanes(&terms, n);
+        acc.add_lanes(&terms[0], n);
+    }
+
+    #[inline(always)]
+    fn force_pair_both<K: Kernel>(
+        &self,
+        acc_i: &mut ForceAcc<D>,
+        acc_j: &mut ForceAcc<D>,
+        pi: &Packed<D>,
+        pj: &Packed<D>,
+        dx: Vector<D>,
+        r: f64,
+    ) {
+        let [ti, tj] = self.pair_terms::<K, f64, D>(pi, pj, &dx.0, r);
+        acc_i.add(&ti);
+        acc_j.add(&tj);
+    }
+
+    #[inline(always)]
+    fn force_lanes_both<K: Kernel>(
+        &self,
+        acc_i: &mut ForceAcc<D>,
+        accs: &mut [ForceAcc<D>],
+        js: &[usize; LANES],
+        pi: &Packed<D>,
+        pj: [&Packed<D>; LANES],
+        dx: &[Lanes; D],
+        r: Lanes,
+        n: usize,
+    ) {
+        let terms =
+            self.pair_terms::<K, Lanes, D>(&Packed::lanes([pi; LANES]), &Packed::lanes(pj), dx, r);
+        acc_i.add_lanes_both(accs, js, &terms, n);
     }
 
     /// A predicted (inactive, block-timestep) neighbour: its sound speed follows the predicted
