@@ -321,8 +321,9 @@ mod tests {
         }
     }
 
-    #[test]
-    fn both_sides_at_once_give_each_sides_terms() {
+    /// Both SPH schemes with each viscosity form and each conductivity.
+    fn configurations() -> Vec<(GradhSph, PressureEntropySph)> {
+        let mut all = Vec::new();
         for form in [ViscosityForm::Monaghan97, ViscosityForm::LattanzioMonaghan] {
             for cond in [ConductivityForm::Price2008, ConductivityForm::Wadsley2008] {
                 let viscosity = Viscosity {
@@ -336,38 +337,31 @@ mod tests {
                 });
                 let gradh = GradhSph::new(Eos::Adiabatic { gamma: 1.4 }, viscosity, 0.2)
                     .with_conductivity(conductivity);
-                both_sides_match::<_, M4>(&gradh);
-                both_sides_match::<_, WendlandC4>(&gradh);
                 let entropy =
                     PressureEntropySph::new(1.4, viscosity, 0.2).with_conductivity(conductivity);
-                both_sides_match::<_, M4>(&entropy);
-                both_sides_match::<_, WendlandC4>(&entropy);
+                all.push((gradh, entropy));
             }
+        }
+        all
+    }
+
+    #[test]
+    fn both_sides_at_once_give_each_sides_terms() {
+        for (gradh, entropy) in configurations() {
+            both_sides_match::<_, M4>(&gradh);
+            both_sides_match::<_, WendlandC4>(&gradh);
+            both_sides_match::<_, M4>(&entropy);
+            both_sides_match::<_, WendlandC4>(&entropy);
         }
     }
 
     #[test]
     fn lanes_give_the_sums_of_one_pair_at_a_time() {
-        for form in [ViscosityForm::Monaghan97, ViscosityForm::LattanzioMonaghan] {
-            for cond in [ConductivityForm::Price2008, ConductivityForm::Wadsley2008] {
-                let viscosity = Viscosity {
-                    form,
-                    beta: 2.0,
-                    switch: Switch::new(&Params::default()),
-                };
-                let conductivity = Conductivity::new(&CondParams {
-                    form: cond,
-                    alpha_u: 1.0,
-                });
-                let gradh = GradhSph::new(Eos::Adiabatic { gamma: 1.4 }, viscosity, 0.2)
-                    .with_conductivity(conductivity);
-                lanes_match::<_, M4>(&gradh);
-                lanes_match::<_, WendlandC4>(&gradh);
-                let entropy =
-                    PressureEntropySph::new(1.4, viscosity, 0.2).with_conductivity(conductivity);
-                lanes_match::<_, M4>(&entropy);
-                lanes_match::<_, WendlandC4>(&entropy);
-            }
+        for (gradh, entropy) in configurations() {
+            lanes_match::<_, M4>(&gradh);
+            lanes_match::<_, WendlandC4>(&gradh);
+            lanes_match::<_, M4>(&entropy);
+            lanes_match::<_, WendlandC4>(&entropy);
         }
     }
 }
