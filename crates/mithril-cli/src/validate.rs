@@ -4,6 +4,8 @@
 
 use std::fmt::Write as _;
 use std::path::Path;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, anyhow, bail};
 use mithril::hydro::SchemeKind;
@@ -53,49 +55,7 @@ pub fn run(tier: Tier, only: &[String], schemes: &[SchemeKind], out: &Path) -> R
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     crate::font::register()?;
     let work = out.join("runs");
-    let mut results: Vec<std::result::Result<ProblemResult, (String, String)>> = Vec::new();
-    for p in &selected {
-        eprintln!("mithril: validate: {} ({})", p.name, p.description);
-        match p.run(tier, &work, schemes) {
-            Ok(r) if r.skipped.is_some() => {
-                eprintln!("  skipped: {}", r.skipped.as_deref().unwrap_or_default());
-                results.push(Ok(r));
-            }
-            Ok(r) => {
-                for c in &r.checks {
-                    let threshold = match c.bound {
-                        Bound::Reported => String::new(),
-                        b => format!("{} {:.4e}", bound_symbol(b), c.threshold),
-                    };
-                    eprintln!(
-                        "  {:<34} {:>10.4e}  {threshold:<14} {}",
-                        c.norm,
-                        c.value,
-                        verdict(c)
-                    );
-                }
-                eprintln!("  {} particles, {:.1} s", r.particles, r.wall_time);
-                let png = out.join(format!("{}.png", r.name));
-                let figures: Vec<&Figure> = std::iter::once(&r.figure).chain(&r.panels).collect();
-                plot_panels(&figures, &png)
-                    .with_context(|| format!("cannot draw {}", png.display()))?;
-                if let Some(m) = &r.map {
-                    draw_map(m, &out.join(format!("{}_map.png", r.name)))?;
-                }
-                if let Some(c) = &r.comparison {
-                    print_comparison(c);
-                    let png = out.join(format!("{}_schemes.png", r.name));
-                    plot(&c.figure, &png)
-                        .with_context(|| format!("cannot draw {}", png.display()))?;
-                }
-                results.push(Ok(r));
-            }
-            Err(e) => {
-                eprintln!("  error: {e}");
-                results.push(Err((p.name.to_string(), e.to_string())));
-            }
-        }
-    }
+    let results = run_problems(&selected, tier, &work, schemes, out)?;
     let report = report(tier, &selected, &results);
     let path = out.join("report.md");
     std::fs::write(&path, report).with_context(|| format!("cannot write {}", path.display()))?;
@@ -119,6 +79,118 @@ pub fn run(tier: Tier, only: &[String], schemes: &[SchemeKind], out: &Path) -> R
     Ok(())
 }
 
+/// A problem's result, or its name and the error that stopped it.
+type Outcome = std::result::Result<ProblemResult, (String, String)>;
+
+/// Runs `selected` several at a time, returning their outcomes in `selected`'s order. The
+/// problems are small: one of them barely keeps two threads busy, so the pool's threads are
+/// split into lanes (as many as threads, at most one per problem), each with its own rayon pool,
+/// which takes the next problem not yet started. Each problem's lines go to standard error in
+/// one piece when it ends. An error drawing a figure stops `validate`.
+fn run_problems(
+    selected: &[&Problem],
+    tier: Tier,
+    work: &Path,
+    schemes: &[SchemeKind],
+    out: &Path,
+) -> Result<Vec<Outcome>> {
+    let threads = rayon::current_num_threads();
+    let lanes = threads.min(selected.len()).max(1);
+    let per_lane = (threads / lanes).max(1);
+    let next = AtomicUsize::new(0);
+    let slots: Vec<Mutex<Option<Result<Outcome>>>> =
+        selected.iter().map(|_| Mutex::new(None)).collect();
+    std::thread::scope(|scope| -> Result<()> {
+        let mut handles = Vec::new();
+        for _ in 0..lanes {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(per_lane)
+                .build()
+                .context("cannot make a thread pool for validate")?;
+            let (next, slots) = (&next, &slots);
+            handles.push(scope.spawn(move || {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(p) = selected.get(i) else { break };
+                    let outcome = pool.install(|| run_problem(p, tier, work, schemes, out));
+                    *slots[i].lock().expect("no lane panics holding a slot") = Some(outcome);
+                }
+            }));
+        }
+        for h in handles {
+            if let Err(panic) = h.join() {
+                std::panic::resume_unwind(panic);
+            }
+        }
+        Ok(())
+    })?;
+    slots
+        .into_iter()
+        .map(|slot| {
+            slot.into_inner()
+                .expect("no lane panics holding a slot")
+                .expect("every problem was taken by a lane")
+        })
+        .collect()
+}
+
+/// Runs one problem and draws its figures; its report lines go to standard error at the end.
+fn run_problem(
+    p: &Problem,
+    tier: Tier,
+    work: &Path,
+    schemes: &[SchemeKind],
+    out: &Path,
+) -> Result<Outcome> {
+    eprintln!("mithril: validate: {} ({})", p.name, p.description);
+    let mut log = format!("mithril: validate: {} done\n", p.name);
+    let outcome = match p.run(tier, work, schemes) {
+        Ok(r) if r.skipped.is_some() => {
+            let _ = writeln!(
+                log,
+                "  skipped: {}",
+                r.skipped.as_deref().unwrap_or_default()
+            );
+            Ok(r)
+        }
+        Ok(r) => {
+            for c in &r.checks {
+                let threshold = match c.bound {
+                    Bound::Reported => String::new(),
+                    b => format!("{} {:.4e}", bound_symbol(b), c.threshold),
+                };
+                let _ = writeln!(
+                    log,
+                    "  {:<34} {:>10.4e}  {threshold:<14} {}",
+                    c.norm,
+                    c.value,
+                    verdict(c)
+                );
+            }
+            let _ = writeln!(log, "  {} particles, {:.1} s", r.particles, r.wall_time);
+            let png = out.join(format!("{}.png", r.name));
+            let figures: Vec<&Figure> = std::iter::once(&r.figure).chain(&r.panels).collect();
+            plot_panels(&figures, &png)
+                .with_context(|| format!("cannot draw {}", png.display()))?;
+            if let Some(m) = &r.map {
+                draw_map(m, &out.join(format!("{}_map.png", r.name)))?;
+            }
+            if let Some(c) = &r.comparison {
+                write_comparison(&mut log, c);
+                let png = out.join(format!("{}_schemes.png", r.name));
+                plot(&c.figure, &png).with_context(|| format!("cannot draw {}", png.display()))?;
+            }
+            Ok(r)
+        }
+        Err(e) => {
+            let _ = writeln!(log, "  error: {e}");
+            Err((p.name.to_string(), e.to_string()))
+        }
+    };
+    eprint!("{log}");
+    Ok(outcome)
+}
+
 /// A problem's snapshot picture (`validation::Map`) as `mithril plot` draws it: log projected
 /// density with the sinks and stars marked.
 fn draw_map(m: &validation::Map, png: &Path) -> Result<()> {
@@ -138,22 +210,27 @@ fn draw_map(m: &validation::Map, png: &Path) -> Result<()> {
     Ok(())
 }
 
-/// The side-by-side runs on standard error, one line per scheme.
-fn print_comparison(c: &Comparison) {
-    eprintln!("  schemes side by side: {} | CPU s", c.norms.join(" | "));
+/// The side-by-side runs for standard error, one line per scheme.
+fn write_comparison(log: &mut String, c: &Comparison) {
+    let _ = writeln!(
+        log,
+        "  schemes side by side: {} | CPU s",
+        c.norms.join(" | ")
+    );
     for run in &c.runs {
         let label = validation::scheme_label(run.scheme);
-        match &run.error {
-            Some(e) => eprintln!("    {label:<20} did not run: {e}"),
+        let _ = match &run.error {
+            Some(e) => writeln!(log, "    {label:<20} did not run: {e}"),
             None => {
                 let values: Vec<String> = run.values.iter().map(|v| format!("{v:.3e}")).collect();
-                eprintln!(
+                writeln!(
+                    log,
                     "    {label:<20} {} | {:.2}",
                     values.join(" | "),
                     run.cpu_seconds
-                );
+                )
             }
-        }
+        };
     }
 }
 
@@ -292,8 +369,9 @@ fn report(
              particles: the SPH schemes with the problem's viscosity, the meshless ones (MFM, \
              MFV; Hopkins 2015) with HLLC faces and the pairwise slope limiter on the \
              kick-drift-kick leapfrog with one global timestep. The values are reported, not \
-             checked (each scheme's thresholds are in its tests); the CPU time is that of the \
-             whole process over the run, all threads.\n"
+             checked (each scheme's thresholds are in its tests); the CPU time is that of all \
+             the threads that ran it (`validate` runs several problems at once, each on its \
+             own threads).\n"
         );
         for (name, c) in compared {
             comparison_table(&mut s, name, c);

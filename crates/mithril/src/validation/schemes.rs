@@ -1,7 +1,7 @@
 //! One problem run with each hydro scheme side by side: grad-h SPH, pressure-energy SPH,
 //! meshless finite mass and meshless finite volume on the same particles and the same
-//! parameter text, with each run's error norms and its CPU time (all threads), so that the
-//! report can compare accuracy per CPU-second.
+//! parameter text, with each run's error norms and its CPU time (all the threads of the pool
+//! it runs on), so that the report can compare accuracy per CPU-second.
 //!
 //! These runs are reported, not checked: each scheme's thresholds live in its own tests and in
 //! the problem's checks. A scheme that cannot run a problem (an error from its parameter checks
@@ -9,7 +9,7 @@
 
 use std::path::Path;
 
-use cpu_time::ProcessTime;
+use cpu_time::ThreadTime;
 
 use super::{Figure, Series, Sim, points, run_text};
 use crate::hydro::SchemeKind;
@@ -22,6 +22,20 @@ pub const ALL_SCHEMES: [SchemeKind; 4] = [
     SchemeKind::Mfv,
 ];
 
+/// CPU seconds the threads of the current rayon pool have used so far, and the calling
+/// thread's own if it is not one of them. A run's difference of two readings is its CPU time
+/// even while other problems run beside it on other pools (`mithril validate` runs several at
+/// once), which the process's CPU clock would mix in.
+pub fn pool_cpu_seconds() -> f64 {
+    let workers: f64 = rayon::broadcast(|_| ThreadTime::now().as_duration().as_secs_f64())
+        .iter()
+        .sum();
+    match rayon::current_thread_index() {
+        Some(_) => workers,
+        None => workers + ThreadTime::now().as_duration().as_secs_f64(),
+    }
+}
+
 /// One scheme's run of a problem.
 #[derive(Debug, Clone)]
 pub struct SchemeRun {
@@ -29,7 +43,7 @@ pub struct SchemeRun {
     /// The problem's norms for this run, in the order of `Comparison::norms`, the last being
     /// the relative total-energy change over the run (empty if the run did not finish).
     pub values: Vec<f64>,
-    /// CPU seconds of the run, all threads.
+    /// CPU seconds of the run: all the threads of the rayon pool it ran on ([`pool_cpu_seconds`]).
     pub cpu_seconds: f64,
     /// Why the run did not finish, if it did not.
     pub error: Option<String>,
@@ -91,9 +105,9 @@ pub(super) fn compare<const D: usize>(
     for &scheme in schemes {
         let mut sets = case.sets.clone();
         sets.extend(scheme_sets(scheme));
-        let clock = ProcessTime::now();
+        let clock = pool_cpu_seconds();
         let run = run_text::<D>(case.text, &sets, &dir.join(scheme.name()));
-        let cpu_seconds = clock.elapsed().as_secs_f64();
+        let cpu_seconds = pool_cpu_seconds() - clock;
         match run {
             Ok((sim, summary)) => {
                 let xy = (case.profile)(&sim);
