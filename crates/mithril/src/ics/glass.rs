@@ -239,7 +239,7 @@ pub fn relax<const D: usize>(p: &Params) -> crate::error::Result<(Vec<Vector<D>>
         h_from_weight: false,
     };
     let mut sums: Vec<DensitySums<D>> = Vec::new();
-    let mut acc = Vec::new();
+    let mut acc = crate::neighbours::PairSums::default();
     // Drag time dx / c_s: about critical for the modes a few spacings long.
     let tau = dx;
     let mut initial_scatter = f64::NAN;

@@ -808,7 +808,7 @@ pub fn force_loop<S: Hydrodynamics<D>, const D: usize>(
     boundary: &Boundary<D>,
     active: Option<&[bool]>,
     record: Option<&mut NeighbourLists>,
-    out: &mut Vec<S::ForceAcc>,
+    out: &mut PairSums<S::ForceAcc>,
 ) {
     crate::with_kernel!(scheme.kernel(), K => pair_loop::<K, _, D>(
         &ForcePass::<S, K>(scheme, PhantomData),
@@ -829,7 +829,7 @@ pub fn gradient_loop<S: Hydrodynamics<D>, const D: usize>(
     parts: &Particles<D>,
     boundary: &Boundary<D>,
     active: Option<&[bool]>,
-    out: &mut Vec<S::GradientAcc>,
+    out: &mut PairSums<S::GradientAcc>,
 ) {
     crate::with_kernel!(scheme.kernel(), K => pair_loop::<K, _, D>(
         &GradientPass::<S, K>(scheme, PhantomData),
@@ -856,11 +856,12 @@ pub fn pair_loop<K: Kernel, P: PairPass<D>, const D: usize>(
     boundary: &Boundary<D>,
     active: Option<&[bool]>,
     record: Option<&NeighbourLists>,
-    out: &mut Vec<P::Acc>,
+    out: &mut PairSums<P::Acc>,
 ) {
     if active.is_none() && record.is_none() {
         return pair_loop_both::<K, P, D>(pass, tree, parts, boundary, out);
     }
+    let out = &mut out.sums;
     if active.is_none() {
         out.clear();
     }
@@ -925,6 +926,31 @@ struct Outbox<A> {
     acc: Vec<A>,
 }
 
+/// A pair pass's sums, one per particle slot (read through `Deref` as a slice), with what
+/// `pair_loop_both` keeps from one call to the next: each block's `Outbox`, emptied and
+/// refilled by every call, so that a step allocates none of them anew once their capacity has
+/// grown to fit (a million entries per step at 64^3).
+pub struct PairSums<A> {
+    sums: Vec<A>,
+    outboxes: Vec<Outbox<A>>,
+}
+
+impl<A> Default for PairSums<A> {
+    fn default() -> Self {
+        Self {
+            sums: Vec::new(),
+            outboxes: Vec::new(),
+        }
+    }
+}
+
+impl<A> std::ops::Deref for PairSums<A> {
+    type Target = [A];
+    fn deref(&self) -> &[A] {
+        &self.sums
+    }
+}
+
 /// The pair pass of every particle with each pair evaluated once for both particles (Newton's
 /// third law: `PairPass::pair_both`), over blocks of consecutive leaves in parallel. A pair is
 /// found by the leaf of its lower slot, which gathers only the slots from its own first one on
@@ -937,8 +963,12 @@ fn pair_loop_both<K: Kernel, P: PairPass<D>, const D: usize>(
     tree: &Tree<D>,
     parts: &Particles<D>,
     boundary: &Boundary<D>,
-    out: &mut Vec<P::Acc>,
+    out: &mut PairSums<P::Acc>,
 ) {
+    let PairSums {
+        sums: out,
+        outboxes,
+    } = out;
     out.clear();
     out.resize(parts.len(), P::Acc::default());
     let support: Vec<f64> = parts.h.iter().map(|h| K::SUPPORT * h).collect();
@@ -952,15 +982,18 @@ fn pair_loop_both<K: Kernel, P: PairPass<D>, const D: usize>(
             (rest, first, b0, count) = (tail, k + 1, b0 + count, 0);
         }
     }
-    let outboxes: Vec<Outbox<P::Acc>> = blocks
+    outboxes.resize_with(blocks.len(), || Outbox {
+        slot: Vec::new(),
+        acc: Vec::new(),
+    });
+    blocks
         .into_par_iter()
-        .map_init(
+        .zip(outboxes.par_iter_mut())
+        .for_each_init(
             Candidates::<D, P::Packed>::new,
-            |cands, (b0, leaves, block)| {
-                let mut outbox = Outbox {
-                    slot: Vec::new(),
-                    acc: Vec::new(),
-                };
+            |cands, ((b0, leaves, block), outbox)| {
+                outbox.slot.clear();
+                outbox.acc.clear();
                 for &leaf in leaves {
                     let node = &tree.nodes[leaf as usize];
                     let radius = node.range().map(|s| support[s]).fold(0.0, f64::max);
@@ -976,7 +1009,7 @@ fn pair_loop_both<K: Kernel, P: PairPass<D>, const D: usize>(
                         cands,
                     );
                     for s in node.range() {
-                        let (si, b, o) = (support[s], boundary, &mut outbox);
+                        let (si, b, o) = (support[s], boundary, &mut *outbox);
                         if wrap {
                             pair_sum_both::<P, D, true>(pass, parts, s, si, cands, b, b0, block, o);
                         } else {
@@ -986,11 +1019,9 @@ fn pair_loop_both<K: Kernel, P: PairPass<D>, const D: usize>(
                         }
                     }
                 }
-                outbox
             },
-        )
-        .collect();
-    for o in &outboxes {
+        );
+    for o in outboxes.iter() {
         for (&t, a) in o.slot.iter().zip(&o.acc) {
             out[t as usize].merge(a);
         }
@@ -1271,7 +1302,7 @@ pub fn neighbour_lists<const D: usize>(
     mask: &[bool],
     lists: &NeighbourLists,
 ) {
-    let mut out = Vec::<()>::new();
+    let mut out = PairSums::<()>::default();
     crate::with_kernel!(kernel, K => pair_loop::<K, _, D>(
         &ListsOnly,
         tree,
@@ -1455,7 +1486,10 @@ mod tests {
     /// Each pair evaluated once for both particles (`pair_loop_both`, with several blocks and
     /// pairs across them) against every particle's own sum over its neighbours (the loop that
     /// `active` selects): the same pairs, and sums equal to round-off, in a box periodic on
-    /// one axis, mirror-walled on another and open on the third, on each kind of tree.
+    /// one axis, mirror-walled on another and open on the third, on each kind of tree. The
+    /// sums of the loop evaluating each pair once are reused from one tree kind to the next,
+    /// with fewer particles and so fewer blocks each time: what one call leaves in them must
+    /// not reach the next.
     #[test]
     fn pairs_evaluated_once_give_each_particles_own_sums() {
         let boundary = Boundary::<3> {
@@ -1467,9 +1501,10 @@ mod tests {
                 BoundaryKind::Open,
             ],
         };
-        for kind in TreeKind::ALL {
+        let mut once = PairSums::default();
+        for (round, kind) in TreeKind::ALL.into_iter().enumerate() {
             let mut rng = Random::new(3);
-            let n = 3 * PAIR_BLOCK;
+            let n = (4 - round) * PAIR_BLOCK;
             let raw: Vec<Vector<3>> = (0..n)
                 .map(|_| Vector::from_slice(&[rng.uniform(), rng.uniform(), rng.uniform()]))
                 .collect();
@@ -1483,7 +1518,7 @@ mod tests {
             let support: Vec<f64> = parts.h.iter().map(|h| 2.0 * h).collect();
             tree.restock(&parts.pos, &support);
             let all = vec![true; n];
-            let (mut once, mut own) = (Vec::new(), Vec::new());
+            let mut own = PairSums::default();
             pair_loop::<M4, _, 3>(&MomentPass, &tree, &parts, &boundary, None, None, &mut once);
             let active = Some(&all[..]);
             pair_loop::<M4, _, 3>(
@@ -1496,7 +1531,7 @@ mod tests {
                 &mut own,
             );
             let mut pairs = 0;
-            for (i, (a, b)) in once.iter().zip(&own).enumerate() {
+            for (i, (a, b)) in once.iter().zip(own.iter()).enumerate() {
                 assert_eq!(a.pairs, b.pairs, "{kind:?}: particle {i}");
                 assert!((a.sum - b.sum).abs() <= 1e-12 * b.sum, "{kind:?}: {i}");
                 assert!(

@@ -34,7 +34,7 @@ use crate::io::snapshot::{SnapshotMeta, snapshot_path, write_snapshot_with_group
 use crate::io::timings::{Phase, TimingsLog};
 use crate::math::Vector;
 use crate::module::{ForceContext, PhysicsModule};
-use crate::neighbours::{DensitySettings, density_loop, force_loop, gradient_loop};
+use crate::neighbours::{DensitySettings, PairSums, density_loop, force_loop, gradient_loop};
 use crate::parallel::CHEAP_ITEMS;
 use crate::parameters::Parameters;
 use crate::particles::{FieldSet, Particles};
@@ -128,7 +128,7 @@ pub struct Simulation<const D: usize, S: Hydrodynamics<D>> {
     density_sums: Vec<DensitySums<D>>,
     /// The scheme's per-particle density weights (`Hydrodynamics::density_weight`), reused.
     density_weights: Vec<f64>,
-    force_acc: Vec<S::ForceAcc>,
+    force_acc: PairSums<S::ForceAcc>,
     /// The force loop's neighbour lists under block timesteps with the limiter, which the
     /// limiter reads at the start of the next sub-step instead of a neighbour search of its
     /// own; stamped with `layout`.
@@ -136,7 +136,7 @@ pub struct Simulation<const D: usize, S: Hydrodynamics<D>> {
     /// Tree builds so far (each re-orders the slots), for `force_neighbours`' stamp.
     tree_builds: u64,
     /// The gradient pass's per-particle sums (schemes with `GRADIENT_PASS`).
-    gradient_acc: Vec<S::GradientAcc>,
+    gradient_acc: PairSums<S::GradientAcc>,
     /// Half-step velocity, energy and mass of the leapfrogs (v_n, u_n for DKD), per slot.
     pub(crate) half: crate::time::HalfStep<D>,
     /// a_n and du/dt_n saved by the RK2 and predictor-corrector predictors.
@@ -557,10 +557,10 @@ impl<const D: usize, S: Hydrodynamics<D>> Simulation<D, S> {
             timings: TimingsLog::disabled(),
             density_sums: Vec::new(),
             density_weights: Vec::new(),
-            force_acc: Vec::new(),
+            force_acc: PairSums::default(),
             force_neighbours: Default::default(),
             tree_builds: 0,
-            gradient_acc: Vec::new(),
+            gradient_acc: PairSums::default(),
             half: Default::default(),
             acc_start: Vec::new(),
             du_start: Vec::new(),
